@@ -1,0 +1,34 @@
+# perception_formation: the two commands a user needs are `make demo` and `make test`.
+SHELL := /bin/bash
+ROS_PY := /usr/bin/python3
+
+.PHONY: all bootstrap build test unit integration bench demo lint format clean
+
+all: build
+
+bootstrap build:
+	@bash tools/bootstrap.sh
+
+test: build
+	@$(ROS_PY) tools/run_tests.py
+
+unit: build
+	@$(ROS_PY) tools/run_tests.py --only unit
+
+integration: build
+	@$(ROS_PY) tools/run_tests.py --only integration
+
+bench: build
+	@source .catkin_ws/devel/setup.bash && $(ROS_PY) bench/run_all.py
+
+demo: build
+	@source .catkin_ws/devel/setup.bash && $(ROS_PY) -m perception_formation.tools.demo
+
+lint:
+	@$(ROS_PY) tools/run_tests.py --only lint
+
+format: build
+	@.catkin_ws/tools-venv/bin/ruff format . && .catkin_ws/tools-venv/bin/ruff check --fix .
+
+clean:
+	rm -rf .catkin_ws .venv38 bench/results

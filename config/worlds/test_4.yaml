@@ -1,0 +1,37 @@
+# Thesis test world _test_4: two cubes.
+# Objects: position = centre of the body [m] in the world frame (<uav>/gps_origin or world_origin),
+# colour = RGB in [0, 1]. Drones take the spawns in uav_names order. Safety area as in MRS world config.
+name: test_4
+origin: {latitude: 49.365135, longitude: 14.272215}
+ground:
+  size: [250.0, 250.0]
+  texture: grass
+  seed: 1
+objects:
+- name: blue_1
+  shape: cube
+  size: 0.3
+  color: [0, 0, 1]
+  position: [5.0, 5.0, 0.0]
+- name: red_1
+  shape: cube
+  size: 0.3
+  color: [1, 0, 0]
+  position: [5.0, 3.0, 0.0]
+spawns:
+- [0.0, 0.0, 0.0]
+- [-6.0, 0.0, 0.0]
+- [6.0, 0.0, 0.0]
+- [0.0, -6.0, 0.0]
+- [-6.0, -6.0, 0.0]
+- [6.0, -6.0, 0.0]
+- [-3.0, -3.0, 0.0]
+- [3.0, -3.0, 0.0]
+safety_area:
+  polygon:
+  - [-30.0, -30.0]
+  - [30.0, -30.0]
+  - [30.0, 30.0]
+  - [-30.0, 30.0]
+  min_height: 0.5
+  max_height: 10.0

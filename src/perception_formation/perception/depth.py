@@ -1,0 +1,48 @@
+"""Robust depth of a blob from the aligned depth image.
+
+The original read one depth pixel at the blob centre and used 0 ("no data") as a real distance, which put a
+detection at the camera. Here the depth is the median of the valid pixels inside the blob's contour (only the
+blob's bounding box is touched, so the cost does not grow with the image); 0 (16UC1) and NaN/inf/<= 0 (32FC1) are
+invalid, as are values outside the sensor's range; a blob with too few valid pixels has no depth and is dropped.
+"""
+
+import cv2
+import numpy as np
+
+#: metres per unit of each depth encoding the node accepts (16UC1 millimetres, 32FC1 metres)
+DEPTH_SCALE = {"16UC1": 0.001, "32FC1": 1.0}
+DEPTH_ENCODINGS = tuple(sorted(DEPTH_SCALE))
+_DTYPES = {"16UC1": np.uint16, "32FC1": np.float32}
+
+
+def check_depth_image(depth, encoding):
+    """Raise ValueError unless `depth` is a non-empty H x W array of the dtype its encoding implies."""
+    if encoding not in DEPTH_SCALE:
+        raise ValueError("depth encoding must be one of %s, got %r" % (", ".join(DEPTH_ENCODINGS), encoding))
+    depth = np.asarray(depth)
+    if depth.ndim != 2 or depth.size == 0 or depth.dtype != _DTYPES[encoding]:
+        raise ValueError("expected a non-empty H x W %s depth image, got %s %s" % (encoding, depth.shape, depth.dtype))
+
+
+def blob_depth(depth, encoding, contour, bbox, min_valid_fraction=0.3, min_depth=0.0, max_depth=float("inf")):
+    """Median depth [m] of the valid pixels inside `contour`, or None when fewer than `min_valid_fraction` of them
+    are valid.
+
+    `depth` is an H x W uint16 (16UC1, mm) or float32 (32FC1, m) image aligned with the colour image, `contour` a
+    cv2 contour in image coordinates and `bbox` its bounding rectangle (x, y, w, h) as cv2.boundingRect gives it.
+    """
+    x, y, w, h = bbox
+    rows, cols = depth.shape
+    x0, y0, x1, y1 = max(0, x), max(0, y), min(cols, x + w), min(rows, y + h)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    inside = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
+    cv2.drawContours(inside, [contour], -1, 1, thickness=-1, offset=(-x0, -y0))
+    values = depth[y0:y1, x0:x1][inside.view(bool)]
+    if values.size == 0:
+        return None
+    metres = values.astype(np.float64) * DEPTH_SCALE[encoding]
+    valid = metres[np.isfinite(metres) & (metres > 0) & (metres >= min_depth) & (metres <= max_depth)]
+    if valid.size == 0 or valid.size < min_valid_fraction * values.size:
+        return None
+    return float(np.median(valid))

@@ -1,0 +1,51 @@
+"""Synthetic camera images for tests and benchmarks: grass-like texture with coloured plates drawn on it.
+
+The grass is per-pixel noise of dark greens and browns, blotched at a coarser scale, with a few bright but
+unsaturated straw specks: hues that overlap the red/orange/yellow/green bands of the colour table but with the
+value or saturation just below their thresholds, so a correct detector must reject it.
+"""
+
+import cv2
+import numpy as np
+
+#: BGR colours of plates that fall well inside the default HSV table's bands
+PLATE_BGR = {
+    "red": (0, 0, 255),  # H 0
+    "blue": (255, 0, 0),  # H 120
+    "purple": (200, 0, 255),  # H 157
+    "orange": (0, 150, 255),  # H 18
+    "yellow": (0, 255, 255),  # H 30
+    "green": (0, 255, 0),  # H 60
+}
+
+
+def grass(height, width, seed=0):
+    """H x W x 3 uint8 BGR grass texture (deterministic for a seed)."""
+    rng = np.random.RandomState(seed)
+    shape = (height, width)
+    brown = rng.rand(*shape) < 0.35
+    hue = np.where(brown, rng.uniform(5, 22, shape), rng.uniform(36, 72, shape))
+    sat = np.where(brown, rng.uniform(80, 200, shape), rng.uniform(60, 220, shape))
+    coarse = cv2.resize(rng.uniform(0.55, 1.0, (max(1, height // 16), max(1, width // 16))), (width, height))
+    val = np.where(brown, rng.uniform(40, 150, shape), rng.uniform(40, 165, shape)) * coarse
+    straw = rng.rand(*shape) < 0.02
+    hue = np.where(straw, rng.uniform(20, 30, shape), hue)
+    sat = np.where(straw, rng.uniform(15, 45, shape), sat)
+    val = np.where(straw, rng.uniform(180, 230, shape), val)
+    hsv = np.stack([hue, sat, val], axis=-1).round().astype(np.uint8)
+    return cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)
+
+
+def draw_square(image, centre, half_size, bgr, hole_half_size=0, background=None):
+    """Draw a filled axis-aligned square plate of side 2*half_size+1 px centred on integer pixel `centre`.
+
+    With `hole_half_size` > 0 a centred square hole is cut out; it shows `background` (an image of the same size,
+    e.g. the grass) or black.
+    """
+    u, v = centre
+    cv2.rectangle(image, (u - half_size, v - half_size), (u + half_size, v + half_size), bgr, -1)
+    if hole_half_size:
+        y0, y1 = max(0, v - hole_half_size), v + hole_half_size + 1
+        x0, x1 = max(0, u - hole_half_size), u + hole_half_size + 1
+        image[y0:y1, x0:x1] = 0 if background is None else background[y0:y1, x0:x1]
+    return image

@@ -1,0 +1,1 @@
+"""Mission runner, report generator and other user tools (rospy where needed)."""

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# Installs what perception_formation needs, creates its catkin workspace and builds it with the ROS interpreter.
+# Idempotent: when nothing changed it only checks and returns within seconds.
+#   Debian 12: ROS 1 (Noetic code base) from Debian's own packages, interpreter /usr/bin/python3.
+#   Ubuntu 20.04: ROS Noetic from /opt/ros/noetic (packages ros-noetic-*), interpreter /usr/bin/python3.
+# Environment: PF_WS (workspace, default <repo>/.catkin_ws), PF_SKIP_APT=1 (never call apt-get).
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+ws=${PF_WS:-$repo/.catkin_ws}
+ros_python=/usr/bin/python3
+log() { printf '[bootstrap] %s\n' "$*"; }
+
+. /etc/os-release
+case "${ID}:${VERSION_ID:-}" in
+  debian:12*)
+    ros_setup=""
+    pkgs=(ros-core-dev catkin catkin-tools python3-catkin-pkg python3-rospy python3-rostest python3-roslaunch
+          python3-rosbag python3-rosnode python3-rostopic python3-rosservice python3-message-filters
+          python3-cv-bridge python3-tf2-ros ros-message-generation ros-message-runtime
+          ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-nav-msgs ros-visualization-msgs ros-std-srvs
+          libstd-srvs-dev libvisualization-msgs-dev libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+          python3-std-srvs python3-visualization-msgs python3-nav-msgs python3-sensor-msgs python3-geometry-msgs
+          python3-opencv python3-scipy python3-numpy python3-yaml python3-matplotlib python3-pytest python3-venv
+          tmux tmuxinator)
+    ;;
+  ubuntu:20.04*)
+    ros_setup=/opt/ros/noetic/setup.bash
+    pkgs=(ros-noetic-ros-base ros-noetic-rostest ros-noetic-cv-bridge ros-noetic-tf2-ros ros-noetic-message-filters
+          ros-noetic-nav-msgs ros-noetic-sensor-msgs ros-noetic-visualization-msgs ros-noetic-std-srvs
+          ros-noetic-rosbag python3-catkin-tools python3-opencv python3-scipy python3-numpy python3-yaml
+          python3-matplotlib python3-pytest python3-venv tmux tmuxinator)
+    ;;
+  *)
+    log "unsupported system ${PRETTY_NAME:-$ID}: supported are Debian 12 and Ubuntu 20.04 + ROS Noetic"
+    exit 1
+    ;;
+esac
+
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "${PF_SKIP_APT:-0}" = 1 ]; then
+    log "missing system packages (PF_SKIP_APT=1, not installing): ${missing[*]}"; exit 1
+  fi
+  sudo=""; [ "$(id -u)" = 0 ] || sudo=sudo
+  if [ "${ID}" = ubuntu ] && [ ! -f /etc/apt/sources.list.d/ros-latest.list ] && [ ! -d /opt/ros/noetic ]; then
+    log "ROS Noetic apt source missing: see http://wiki.ros.org/noetic/Installation/Ubuntu"; exit 1
+  fi
+  log "installing ${#missing[@]} system packages: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+[ -n "$ros_setup" ] && { set +u; . "$ros_setup"; set -u; }
+
+# The workspace: this package, plus the wire-identical compat/mrs_msgs only when no real mrs_msgs exists.
+mkdir -p "$ws/src"
+ln -sfn "$repo" "$ws/src/perception_formation"
+if env -u ROS_PACKAGE_PATH ${ros_setup:+ROS_PACKAGE_PATH=/opt/ros/noetic/share} rospack find mrs_msgs >/dev/null 2>&1 \
+   && [ ! -L "$ws/src/mrs_msgs" ]; then
+  log "real mrs_msgs found: $(rospack find mrs_msgs); compat/mrs_msgs is not built"
+  rm -f "$ws/src/mrs_msgs"
+else
+  ln -sfn "$repo/compat/mrs_msgs" "$ws/src/mrs_msgs"
+fi
+
+# Rebuild only when something that the build reads changed (Python sources are used in place by devel space).
+stamp_file="$ws/.pf_build_stamp"
+stamp=$(cd "$repo" && { ls scripts msg srv test/integration compat/mrs_msgs/msg compat/mrs_msgs/srv 2>/dev/null;
+  cat CMakeLists.txt package.xml setup.py compat/mrs_msgs/CMakeLists.txt compat/mrs_msgs/package.xml msg/* srv/* \
+      compat/mrs_msgs/msg/* compat/mrs_msgs/srv/*; echo "$ws"; } | md5sum | cut -d' ' -f1)
+if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && [ -f "$ws/devel/setup.bash" ]; then
+  log "workspace up to date: $ws"
+  exit 0
+fi
+
+log "building $ws with $ros_python"
+cd "$ws"
+catkin_make --force-cmake -DPYTHON_EXECUTABLE="$ros_python" -DCMAKE_BUILD_TYPE=Release > "$ws/build.log" 2>&1 || {
+  tail -n 40 "$ws/build.log"; log "build failed, full log: $ws/build.log"; exit 1; }
+echo "$stamp" > "$stamp_file"
+log "built; source $ws/devel/setup.bash"

@@ -118,6 +118,7 @@ def main():
             )
             unit_env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS", "PYTHON", "CMAKE"))}
             unit_env["PYTHONPATH"] = os.path.join(REPO, "src")
+            unit_env["PYTHONDONTWRITEBYTECODE"] = "1"
             code, out = run([py38, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test/unit"], env=unit_env)
             passed, failed = pytest_counts(out)
             results.append(

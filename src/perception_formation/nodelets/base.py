@@ -80,6 +80,23 @@ class Component:
             raise ParamError("parameter %s is required (searched from %s) but not set" % (key, self.name))
         return default
 
+    def team(self):
+        """(own name, all names) from `uav_name` (private, default: the namespace) and `uav_names` (searched).
+
+        Refuses an empty, malformed or duplicated `uav_names`, and an own name that is not in it.
+        """
+        names = self.global_param("uav_names")
+        if not (isinstance(names, list) and names and all(isinstance(n, str) and n for n in names)):
+            raise ParamError("parameter uav_names must be a non-empty list of drone names, got %r" % (names,))
+        if len(set(names)) != len(names):
+            raise ParamError("parameter uav_names lists a drone twice: %r" % (names,))
+        default_own = self.namespace.strip("/").split("/")[0] if self.namespace.strip("/") else names[0]
+        own = self.param("uav_name", default_own, kind=str)
+        if own not in names:
+            raise ParamError("parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), own,
+                                                                                      names))
+        return own, list(names)
+
     # -- life cycle --------------------------------------------------------------------------------------------
     def initialize(self):
         """Load and check every parameter, then create publishers, subscribers, services and timers."""

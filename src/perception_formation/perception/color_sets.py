@@ -58,7 +58,7 @@ def _int_pair(value, key, limit):
         if isinstance(bound, bool) or not isinstance(bound, int):
             raise ValueError("%s bounds must be integers, got %r" % (key, value))
     if not (0 <= lo <= hi <= limit):
-        raise ValueError("%s must satisfy 0 <= low <= high <= %d, got %r" % (key, value, limit))
+        raise ValueError("%s must satisfy 0 <= low <= high <= %d, got %r" % (key, limit, value))
     return lo, hi
 
 

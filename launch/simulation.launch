@@ -1,0 +1,41 @@
+<launch>
+  <!-- The stub simulator (MRS-like control manager + rendered RGB-D cameras) and, optionally, every drone's stack. -->
+  <arg name="uav_names" default="[uav1, uav2, uav3]"/>
+  <arg name="world" default="grass_plane_color_boxes" doc="name in config/worlds or a path to a world YAML"/>
+  <arg name="rtf" default="1.0" doc="real-time factor of the simulated clock"/>
+  <arg name="mrs_profile" default="1.0"/>
+  <arg name="seed" default="0"/>
+  <arg name="start_uavs" default="true" doc="false: the simulator only (tmux starts one uav.launch per drone)"/>
+  <arg name="standalone" default="false"/>
+  <arg name="custom_config" default=""/>
+  <arg name="sim_config" default="" doc="YAML of extra stub_sim parameters (noise, faults)"/>
+  <arg name="record" default="false" doc="record a rosbag of the mission topics"/>
+  <arg name="bag" default="$(env HOME)/.ros/perception_formation.bag"/>
+  <arg name="rviz" default="false"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <rosparam param="/uav_names" subst_value="true">$(arg uav_names)</rosparam>
+
+  <node pkg="perception_formation" type="stub_sim" name="stub_sim" output="screen" required="true">
+    <rosparam command="load" file="$(find perception_formation)/config/stub_sim.yaml"/>
+    <rosparam if="$(eval arg('sim_config') != '')" command="load" file="$(arg sim_config)"/>
+    <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
+    <param name="world" value="$(arg world)"/>
+    <param name="real_time_factor" value="$(arg rtf)"/>
+    <param name="mrs_profile" value="$(arg mrs_profile)" type="str"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <group if="$(arg start_uavs)">
+    <include file="$(find perception_formation)/launch/team.launch">
+      <arg name="uav_names" value="$(arg uav_names)"/>
+      <arg name="mrs_profile" value="$(arg mrs_profile)"/>
+      <arg name="standalone" value="$(arg standalone)"/>
+      <arg name="custom_config" value="$(arg custom_config)"/>
+    </include>
+  </group>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="pf_record" output="log"
+        args="-O $(arg bag) -e '/(uav[^/]*|[^/]+)/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|control_manager/reference_sent|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*' -x '.*image.*'"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find perception_formation)/rviz/simulation.rviz"/>
+</launch>

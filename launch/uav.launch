@@ -1,0 +1,42 @@
+<launch>
+  <!-- One drone's perception_formation stack in its namespace: BlobDet, SensFuse, MotionOptimizer.
+       Parameters are layered: config/default.yaml, then config/$(RUN_TYPE).yaml, then the user's custom_config. -->
+  <arg name="UAV_NAME" default="$(optenv UAV_NAME uav1)"/>
+  <arg name="RUN_TYPE" default="$(optenv RUN_TYPE simulation)"/>
+  <arg name="uav_names" default="[$(arg UAV_NAME)]" doc="YAML list of every drone of the team, own included"/>
+  <arg name="mrs_profile" default="1.0" doc="1.0 (old MRS system, gps_origin) or 1.5 (world_origin)"/>
+  <arg name="standalone" default="false" doc="true: one process per component; false: one nodelet manager"/>
+  <arg name="components" default="blob_det sens_fuse motion_optimizer"/>
+  <arg name="custom_config" default="" doc="YAML file layered over the package's configs"/>
+  <arg name="respawn" default="false"/>
+
+  <group ns="$(arg UAV_NAME)">
+    <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
+    <param name="mrs_profile" value="$(arg mrs_profile)" type="str"/>
+    <rosparam command="load" file="$(find perception_formation)/config/default.yaml"/>
+    <rosparam command="load" file="$(find perception_formation)/config/$(arg RUN_TYPE).yaml"/>
+    <rosparam if="$(eval arg('custom_config') != '')" command="load" file="$(arg custom_config)"/>
+    <!-- every component reads its own name and profile privately -->
+    <param name="blob_det/uav_name" value="$(arg UAV_NAME)"/>
+    <param name="sens_fuse/uav_name" value="$(arg UAV_NAME)"/>
+    <param name="motion_optimizer/uav_name" value="$(arg UAV_NAME)"/>
+    <param name="blob_det/mrs_profile" value="$(arg mrs_profile)" type="str"/>
+    <param name="sens_fuse/mrs_profile" value="$(arg mrs_profile)" type="str"/>
+    <param name="motion_optimizer/mrs_profile" value="$(arg mrs_profile)" type="str"/>
+
+    <node unless="$(arg standalone)" pkg="perception_formation" type="nodelet_manager" name="pf_manager"
+          output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)">
+      <param name="components" value="$(arg components)"/>
+    </node>
+
+    <group if="$(arg standalone)">
+      <node if="$(eval 'blob_det' in arg('components').split())" pkg="perception_formation" type="blob_det"
+            name="blob_det" output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)"/>
+      <node if="$(eval 'sens_fuse' in arg('components').split())" pkg="perception_formation" type="sens_fuse"
+            name="sens_fuse" output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)"/>
+      <node if="$(eval 'motion_optimizer' in arg('components').split())" pkg="perception_formation"
+            type="motion_optimizer" name="motion_optimizer" output="screen" required="$(eval not arg('respawn'))"
+            respawn="$(arg respawn)"/>
+    </group>
+  </group>
+</launch>

@@ -1,0 +1,177 @@
+"""One drone's complete SensFuse pipeline, ROS-free: detections + neighbours' estimates -> estimate and goal.
+
+Two modes decide what the centroid is made of:
+- CENTROID_MEMORY (thesis): the centroid of what is visible in each frame is filtered by the network filter, the
+  filtered centroids go into a FIFO memory, and the goal is the memory mean. Biased when drones see different
+  subsets of the objects.
+- OBJECT_MAP: every object is tracked in an own map; the maps shared by the drones are merged, and the centroid of
+  the merged map is the measurement of the network filter, whose estimate is the goal.
+"""
+
+import collections
+
+import numpy as np
+
+from perception_formation.fusion.centroid_memory import CentroidMemory, frame_centroid
+from perception_formation.fusion.formation_radius import FormationRadius, spread_radius
+from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
+from perception_formation.fusion.network_filter import INFORMATION, NetworkFilter
+from perception_formation.fusion.object_map import ObjectMap, map_centroid, merge_maps
+
+CENTROID_MEMORY = "centroid_memory"
+OBJECT_MAP = "object_map"
+MODES = (CENTROID_MEMORY, OBJECT_MAP)
+
+
+class FusionConfig:
+    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these)."""
+
+    def __init__(
+        self, mode=OBJECT_MAP, averaging=INFORMATION, q=0.1, r=5.0, p0=1.0, memory_size=20, neighbour_timeout=2.0,
+        max_extrapolation=1.0, gate_chi2=16.27, confirm_count=10, confirm_hits=5, object_process_noise=1e-4,
+        tentative_timeout=2.0, min_radius=4.0, radius_scale=0.5,
+    ):
+        if mode not in MODES:
+            raise ValueError("mode must be one of %s, got %r" % (MODES, mode))
+        self.mode = mode
+        self.averaging = averaging
+        self.q, self.r, self.p0 = q, r, p0
+        self.memory_size = memory_size
+        self.neighbour_timeout = neighbour_timeout
+        self.max_extrapolation = max_extrapolation
+        self.gate_chi2 = gate_chi2
+        self.confirm_count = confirm_count
+        self.confirm_hits = confirm_hits
+        self.object_process_noise = object_process_noise
+        self.tentative_timeout = tentative_timeout
+        self.min_radius = min_radius
+        self.radius_scale = radius_scale
+
+
+class Goal:
+    __slots__ = ("valid", "centroid", "covariance", "radius", "num_objects")
+
+    def __init__(self, valid, centroid, covariance, radius, num_objects):
+        self.valid = valid
+        self.centroid = centroid
+        self.covariance = covariance
+        self.radius = radius
+        self.num_objects = num_objects
+
+
+class CentroidFusion:
+    def __init__(self, own_name, uav_names, config):
+        self.config = config
+        self.filter = NetworkFilter(
+            own_name, uav_names, config.q, config.r, config.p0, config.averaging, config.neighbour_timeout,
+            config.max_extrapolation, JumpConfirmingGate(config.gate_chi2, config.confirm_count),
+        )
+        self.memory = CentroidMemory(config.memory_size)
+        self.spreads = collections.deque(maxlen=config.memory_size)
+        self.map = ObjectMap(config.gate_chi2, config.confirm_hits, config.object_process_noise,
+                             config.tentative_timeout)
+        self.radius = FormationRadius(config.min_radius, config.radius_scale)
+        self.neighbour_objects = {}  # name -> (stamp, [MapObject])
+        self.last_map_info = float("-inf")
+        self.rejected = 0
+
+    def clear(self):
+        """Forget estimate, memory, map and neighbours (clear service, clock jump)."""
+        self.filter.reset()
+        self.memory.clear()
+        self.spreads.clear()
+        self.map.clear()
+        self.neighbour_objects = {}
+        self.last_map_info = float("-inf")
+
+    @property
+    def r_extra(self):
+        return self.config.r * np.eye(3)
+
+    # -- inputs ----------------------------------------------------------------------------------------------------
+    def add_neighbour(self, estimate, objects=()):
+        """A neighbour's shared estimate (SharedEstimate) and its own map's objects; None or why refused."""
+        problem = self.filter.set_neighbour(estimate)
+        if problem is None:
+            self.neighbour_objects[estimate.name] = (estimate.stamp, [o for o in objects if o.confirmed])
+        return problem
+
+    def add_detections(self, detections, stamp):
+        """One own camera frame: list of (colour, position (3,), covariance 3x3), possibly empty. Returns the
+        network filter's decision, or None when there was nothing to fuse."""
+        if self.config.mode == CENTROID_MEMORY:
+            return self._memory_frame(detections, stamp)
+        if detections:
+            self.map.add_detections(detections, stamp)
+            if self.map.confirmed():
+                self.last_map_info = max(self.last_map_info, stamp)
+        return self._map_measurement(stamp)
+
+    def tick(self, now):
+        """Periodic step (publish rate): follow the network when there is no own new information."""
+        if self.filter.propagate(now) and self.config.mode == CENTROID_MEMORY:
+            self.memory.push(self.filter.kf.x[:3], self.filter.kf.P[:3, :3])
+            self.spreads.append(self.filter.spread)
+
+    # -- centroid_memory mode --------------------------------------------------------------------------------------
+    def _memory_frame(self, detections, stamp):
+        if not detections:
+            return None
+        positions = np.array([z for _, z, _ in detections], dtype=float)
+        z, cov = frame_centroid(positions, [r for _, _, r in detections])
+        spread = spread_radius(positions, z)
+        result = self.filter.correct(z, cov + self.r_extra, stamp, spread, len(detections))
+        if result == REJECT:
+            self.rejected += 1
+            return result
+        if result == JUMP:
+            self.memory.clear()
+            self.spreads.clear()
+        self.memory.push(self.filter.kf.x[:3], self.filter.kf.P[:3, :3])
+        self.spreads.append(spread)
+        return result
+
+    # -- object_map mode -------------------------------------------------------------------------------------------
+    def merged_map(self, now):
+        maps = [self.map.confirmed()]
+        for name in sorted(self.neighbour_objects):
+            t, objects = self.neighbour_objects[name]
+            if objects and abs(now - t) <= self.config.neighbour_timeout:
+                maps.append(objects)
+        return merge_maps(maps, self.config.gate_chi2)
+
+    def _map_measurement(self, stamp):
+        newest = self.last_map_info
+        for t, objects in self.neighbour_objects.values():
+            if objects and abs(stamp - t) <= self.config.neighbour_timeout:
+                newest = max(newest, t)
+        if newest <= self.filter.stamp or not np.isfinite(newest):
+            return None
+        merged = self.merged_map(stamp)
+        z, cov = map_centroid(merged)
+        if z is None:
+            return None
+        spread = spread_radius([o.position for o in merged], z)
+        result = self.filter.correct(z, cov + self.r_extra, newest, spread, len(merged))
+        if result == REJECT:
+            self.rejected += 1
+        return result
+
+    # -- outputs ---------------------------------------------------------------------------------------------------
+    def estimate(self):
+        return self.filter.estimate()
+
+    def shared_objects(self):
+        """The own map (own measurements only), what the drone shares."""
+        return list(self.map.objects) if self.config.mode == OBJECT_MAP else []
+
+    def goal(self):
+        f = self.filter
+        if self.config.mode == CENTROID_MEMORY:
+            if len(self.memory) == 0:
+                return Goal(False, None, None, self.radius(0.0), 0)
+            spread = max(self.spreads) if self.spreads else 0.0
+            return Goal(True, self.memory.mean(), self.memory.covariance(), self.radius(spread), f.num_objects)
+        if not f.valid:
+            return Goal(False, None, None, self.radius(0.0), 0)
+        return Goal(True, f.kf.x[:3].copy(), f.kf.P[:3, :3].copy(), self.radius(f.spread), f.num_objects)

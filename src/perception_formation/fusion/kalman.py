@@ -1,0 +1,72 @@
+"""Constant-velocity Kalman filter of a 3-D point (the thesis' SensFuse filter, eq. 3.7-3.9).
+
+State x = (x, y, z, vx, vy, vz). The process noise is added once per prediction step (Q = q I6, as in the original
+code), not scaled by dt: this is what makes the original's logged covariances (thesis Tables 5.1-5.4) reproducible.
+The correction uses the Joseph form and symmetrises P, so P stays symmetric positive definite.
+"""
+
+import numpy as np
+
+H = np.hstack((np.eye(3), np.zeros((3, 3))))
+I6 = np.eye(6)
+
+
+def transition(dt):
+    """A(dt) of the constant-velocity model."""
+    a = np.eye(6)
+    a[0, 3] = a[1, 4] = a[2, 5] = dt
+    return a
+
+
+def symmetrise(p):
+    return 0.5 * (p + p.T)
+
+
+class ConstantVelocityKF:
+    """Small filterpy-like filter: `predict(dt)`, `update(z, R=None)`, attributes `x` (6,) and `P` (6x6)."""
+
+    def __init__(self, q, r, p0):
+        for name, value in (("q", q), ("r", r), ("p0", p0)):
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError("%s must be finite and > 0, got %r" % (name, value))
+        self.q = float(q)
+        self.r = float(r)
+        self.p0 = float(p0)
+        self.Q = self.q * I6
+        self.R = self.r * np.eye(3)
+        self.x = np.zeros(6)
+        self.P = self.p0 * I6
+
+    def reset(self, x=None, P=None):
+        """Back to the initial state (or to the given one)."""
+        self.x = np.zeros(6) if x is None else np.array(x, dtype=float).reshape(6)
+        self.P = self.p0 * I6 if P is None else symmetrise(np.array(P, dtype=float).reshape(6, 6))
+
+    def predict(self, dt):
+        """x <- A x, P <- A P A^T + Q."""
+        if not (np.isfinite(dt) and dt >= 0.0):
+            raise ValueError("dt must be finite and >= 0, got %r" % (dt,))
+        a = transition(dt)
+        self.x = a.dot(self.x)
+        self.P = symmetrise(a.dot(self.P).dot(a.T) + self.Q)
+        return self.x, self.P
+
+    def innovation(self, z, R=None):
+        """Innovation y = z - H x and its covariance S = H P H^T + R."""
+        z = np.asarray(z, dtype=float).reshape(3)
+        r = self.R if R is None else np.asarray(R, dtype=float).reshape(3, 3)
+        return z - H.dot(self.x), H.dot(self.P).dot(H.T) + r
+
+    def update(self, z, R=None):
+        """Correction with a position measurement z (3,) of covariance R (default r I3), Joseph form."""
+        z = np.asarray(z, dtype=float).reshape(3)
+        r = self.R if R is None else symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
+            raise ValueError("measurement and its covariance must be finite")
+        y = z - H.dot(self.x)
+        s = H.dot(self.P).dot(H.T) + r
+        k = np.linalg.solve(s, H.dot(self.P)).T  # P H^T S^-1 (S and P symmetric)
+        self.x = self.x + k.dot(y)
+        ikh = I6 - k.dot(H)
+        self.P = symmetrise(ikh.dot(self.P).dot(ikh.T) + k.dot(r).dot(k.T))
+        return self.x, self.P

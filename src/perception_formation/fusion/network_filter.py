@@ -1,0 +1,222 @@
+"""Network Kalman filter (thesis Algorithm 1) for any number of drones.
+
+Every drone runs one filter. Prediction: the latest fused estimates of all drones whose estimate is fresh (the own
+one included) are moved to the measurement time by A(dt) and averaged; the averaged covariance gets the process
+noise Q once. Correction: the own measurement with its own covariance. The thesis' single/double/triple detection
+cases (Table 3.2) are what this gives when one, two or three drones have a fresh estimate; with none, the filter
+starts from the measurement.
+
+Two averagings are offered:
+- MEAN: the thesis' plain mean of states and covariances. It re-counts information that the drones already share
+  (every estimate contains the others' past estimates), and weighs a poor estimate like a good one.
+- INFORMATION: covariance-intersection with equal weights, P^-1 = mean(P_i^-1), x = P mean(P_i^-1 x_i). Each state
+  is weighted by its confidence, and the covariance stays conservative for any unknown correlation between the
+  drones' estimates (docs/fusion.md has the measured comparison).
+
+A drone that has no measurement of its own follows the network with `propagate` (prediction only, no correction).
+An estimate is never moved forward by wall-clock time: without new information it is kept as it is.
+"""
+
+import numpy as np
+
+from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT
+from perception_formation.fusion.kalman import H, ConstantVelocityKF, symmetrise, transition
+
+MEAN = "mean"
+INFORMATION = "information"
+AVERAGINGS = (MEAN, INFORMATION)
+
+INITIALISED = "initialised"
+
+
+class SharedEstimate:
+    """One drone's fused estimate as it is exchanged: state (6,), covariance (6x6), measurement stamp [s]."""
+
+    __slots__ = ("name", "stamp", "x", "P", "valid", "spread", "num_objects")
+
+    def __init__(self, name, stamp, x, P, valid=True, spread=0.0, num_objects=0):
+        self.name = name
+        self.stamp = float(stamp)
+        self.x = np.array(x, dtype=float).reshape(6)
+        self.P = np.array(P, dtype=float).reshape(6, 6)
+        self.valid = bool(valid)
+        self.spread = float(spread)
+        self.num_objects = int(num_objects)
+
+
+def problem_of(estimate):
+    """Why an estimate cannot be used (None if it can): invalid, non-finite, not a covariance."""
+    if not estimate.valid:
+        return "not valid"
+    if not (np.isfinite(estimate.stamp) and np.all(np.isfinite(estimate.x)) and np.all(np.isfinite(estimate.P))):
+        return "non-finite values"
+    if not np.allclose(estimate.P, estimate.P.T, rtol=1e-6, atol=1e-9):
+        return "covariance not symmetric"
+    try:
+        np.linalg.cholesky(estimate.P)
+    except np.linalg.LinAlgError:
+        return "covariance not positive definite"
+    return None
+
+
+def average_mean(states, covariances):
+    """Thesis averaging: plain mean of the states and of the covariances."""
+    return np.mean(states, axis=0), symmetrise(np.mean(covariances, axis=0))
+
+
+def average_information(states, covariances):
+    """Covariance intersection with equal weights: mean of the information matrices and vectors."""
+    infos = [np.linalg.inv(p) for p in covariances]
+    info = np.mean(infos, axis=0)
+    vector = np.mean([y.dot(x) for y, x in zip(infos, states)], axis=0)
+    cov = symmetrise(np.linalg.inv(info))
+    return cov.dot(vector), cov
+
+
+_AVERAGE = {MEAN: average_mean, INFORMATION: average_information}
+
+
+class NetworkFilter:
+    """The own drone's filter. `uav_names`: all drones (own included); estimates of other names are refused."""
+
+    def __init__(
+        self, own_name, uav_names, q, r, p0, averaging=INFORMATION, neighbour_timeout=2.0, max_extrapolation=1.0,
+        gate=None,
+    ):
+        if own_name not in uav_names:
+            raise ValueError("own name %r is not in uav_names %r" % (own_name, list(uav_names)))
+        if averaging not in AVERAGINGS:
+            raise ValueError("averaging must be one of %s, got %r" % (AVERAGINGS, averaging))
+        if not neighbour_timeout > 0.0 or not max_extrapolation >= 0.0:
+            raise ValueError("neighbour_timeout must be > 0 and max_extrapolation >= 0")
+        self.own_name = own_name
+        self.uav_names = tuple(uav_names)
+        self.averaging = averaging
+        self.neighbour_timeout = float(neighbour_timeout)
+        self.max_extrapolation = float(max_extrapolation)
+        self.gate = gate
+        self.kf = ConstantVelocityKF(q, r, p0)
+        self.neighbours = {}
+        self.reset()
+
+    def reset(self):
+        """Forget everything (clear service, clock jump)."""
+        self.kf.reset()
+        self.valid = False
+        self.stamp = float("-inf")
+        self.spread = 0.0
+        self.num_objects = 0
+        self.num_measurements = 0
+        self.jump_stamp = float("-inf")
+        self.neighbours = {}
+        self._kept = (self.kf.x.copy(), self.kf.P.copy())
+        if self.gate is not None:
+            self.gate.reset()
+
+    # -- network ---------------------------------------------------------------------------------------------------
+    def estimate(self):
+        return SharedEstimate(self.own_name, self.stamp, self.kf.x, self.kf.P, self.valid, self.spread,
+                              self.num_objects)
+
+    def set_neighbour(self, estimate):
+        """Store a neighbour's latest estimate; returns None if stored, else the reason it was refused."""
+        if estimate.name == self.own_name or estimate.name not in self.uav_names:
+            return "unknown drone %r" % (estimate.name,)
+        problem = problem_of(estimate)
+        if problem is not None:
+            return problem
+        known = self.neighbours.get(estimate.name)
+        if known is not None and estimate.stamp < known.stamp:
+            return "older than the estimate already held"
+        self.neighbours[estimate.name] = estimate
+        return None
+
+    def fresh_sources(self, t):
+        """Estimates (own first) that may enter the prediction for time t."""
+        candidates = [self.estimate()] if self.valid else []
+        candidates.extend(self.neighbours[n] for n in sorted(self.neighbours))
+        return [
+            e for e in candidates
+            if abs(t - e.stamp) <= self.neighbour_timeout and e.stamp >= self.jump_stamp
+        ]
+
+    def prior(self, t, sources=None):
+        """Averaged prediction (x, P) for time t, or None when no drone has a fresh estimate."""
+        sources = self.fresh_sources(t) if sources is None else sources
+        if not sources:
+            return None
+        states, covs = [], []
+        for e in sources:
+            a = transition(min(max(t - e.stamp, 0.0), self.max_extrapolation))
+            states.append(a.dot(e.x))
+            covs.append(a.dot(e.P).dot(a.T))
+        x, p = _AVERAGE[self.averaging](states, covs)
+        return x, symmetrise(p + self.kf.Q)
+
+    # -- own measurement -------------------------------------------------------------------------------------------
+    def correct(self, z, R, t, spread=0.0, num_objects=0):
+        """Fuse the own measurement z (3,) of covariance R (3x3) taken at time t; returns what was done."""
+        z = np.asarray(z, dtype=float).reshape(3)
+        R = symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(R)) and np.isfinite(t)):
+            raise ValueError("measurement, covariance and stamp must be finite")
+        prior = self.prior(t)
+        if prior is None:
+            self._start_at(z, R, t)
+            result = INITIALISED
+        else:
+            self.kf.x, self.kf.P = prior
+            decision = ACCEPT
+            if self.gate is not None:
+                y, s = self.kf.innovation(z, R)
+                decision = self.gate.test(z, H.dot(self.kf.x), s, R)
+            if decision == REJECT:
+                self.kf.x, self.kf.P = self._kept
+                return REJECT
+            if decision == JUMP:
+                self._start_at(self.gate.streak_mean(), R, t)
+                self.gate.reset()
+                self.jump_stamp = t
+                result = JUMP
+            else:
+                self.kf.update(z, R)
+                result = ACCEPT
+        self.stamp = float(t)
+        self.valid = True
+        self.spread = float(spread)
+        self.num_objects = int(num_objects)
+        self.num_measurements += 1
+        self._kept = (self.kf.x.copy(), self.kf.P.copy())
+        return result
+
+    def propagate(self, now):
+        """Follow the network without an own measurement: adopt the prediction from the fresh estimates when a
+        neighbour holds newer information than the own estimate. Returns True if the estimate changed."""
+        newer = [
+            e for e in self.neighbours.values()
+            if self.stamp < e.stamp and now - e.stamp <= self.neighbour_timeout and e.stamp >= self.jump_stamp
+        ]
+        if not newer:
+            return False
+        t = max(e.stamp for e in newer)
+        sources = self.fresh_sources(t)
+        if not any(e.name != self.own_name for e in sources):
+            return False
+        self.kf.x, self.kf.P = self.prior(t, sources)
+        self._kept = (self.kf.x.copy(), self.kf.P.copy())
+        neighbours = [e for e in sources if e.name != self.own_name]
+        self.spread = float(np.mean([e.spread for e in neighbours]))
+        self.num_objects = max(e.num_objects for e in neighbours)
+        self.stamp = float(t)
+        self.valid = True
+        return True
+
+    def _start_at(self, z, R, t):
+        p = self.kf.p0 * np.eye(6)
+        p[:3, :3] = R
+        self.kf.reset(np.concatenate((z, np.zeros(3))), p)
+        self._kept = (self.kf.x.copy(), self.kf.P.copy())
+
+    def age(self, now):
+        """Seconds since the newest information in the own estimate."""
+        return now - self.stamp

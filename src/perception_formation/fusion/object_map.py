@@ -1,0 +1,129 @@
+"""Object map: each object tracked on its own, so the centroid does not depend on which objects are in view.
+
+Each drone keeps a map built from its own detections only: per object a colour, a position estimate with its
+covariance, and a hit count (confirmed after `confirm_hits` associated detections, so that a one-off false
+positive never counts). Detections are associated by colour and Mahalanobis distance. Because every drone's map
+holds only its own measurements, the maps shared by the drones are independent and are merged by adding
+information (`merge_maps`); the centroid and its covariance come from the merged map (`map_centroid`).
+"""
+
+import numpy as np
+
+from perception_formation.fusion.gating import mahalanobis_squared
+from perception_formation.fusion.kalman import symmetrise
+
+
+class MapObject:
+    __slots__ = ("id", "color", "position", "covariance", "hits", "confirmed", "last_seen")
+
+    def __init__(self, id, color, position, covariance, hits=1, confirmed=False, last_seen=0.0):
+        self.id = int(id)
+        self.color = str(color)
+        self.position = np.array(position, dtype=float).reshape(3)
+        self.covariance = np.array(covariance, dtype=float).reshape(3, 3)
+        self.hits = int(hits)
+        self.confirmed = bool(confirmed)
+        self.last_seen = float(last_seen)
+
+
+class ObjectMap:
+    """gate_chi2: association gate; confirm_hits: detections before an object counts; process_noise [m^2/s]:
+    how fast a static object's estimate may drift; tentative_timeout [s]: unconfirmed objects not seen again for
+    this long are dropped."""
+
+    def __init__(self, gate_chi2, confirm_hits, process_noise, tentative_timeout):
+        if not (gate_chi2 > 0.0 and confirm_hits >= 1 and process_noise >= 0.0 and tentative_timeout > 0.0):
+            raise ValueError("gate_chi2 > 0, confirm_hits >= 1, process_noise >= 0, tentative_timeout > 0 required")
+        self.gate_chi2 = float(gate_chi2)
+        self.confirm_hits = int(confirm_hits)
+        self.process_noise = float(process_noise)
+        self.tentative_timeout = float(tentative_timeout)
+        self.clear()
+
+    def clear(self):
+        self.objects = []
+        self._next_id = 0
+        self._stamp = None
+
+    def confirmed(self):
+        return [o for o in self.objects if o.confirmed]
+
+    def add_detections(self, detections, stamp):
+        """Associate and fuse one frame of detections: iterable of (colour, position (3,), covariance 3x3)."""
+        dt = 0.0 if self._stamp is None else max(stamp - self._stamp, 0.0)
+        self._stamp = stamp if self._stamp is None else max(self._stamp, stamp)
+        for o in self.objects:
+            o.covariance = o.covariance + self.process_noise * dt * np.eye(3)
+        detections = [(c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
+                      for c, z, r in detections]
+        pairs = []
+        for d, (color, z, r) in enumerate(detections):
+            for k, o in enumerate(self.objects):
+                if o.color == color:
+                    d2 = mahalanobis_squared(z - o.position, o.covariance + r)
+                    if d2 <= self.gate_chi2:
+                        pairs.append((d2, d, k))
+        used_d, used_k = set(), set()
+        for _, d, k in sorted(pairs):
+            if d in used_d or k in used_k:
+                continue
+            used_d.add(d)
+            used_k.add(k)
+            self._fuse(self.objects[k], detections[d][1], detections[d][2], stamp)
+        for d, (color, z, r) in enumerate(detections):
+            if d not in used_d:
+                self.objects.append(MapObject(self._next_id, color, z, r, 1, self.confirm_hits <= 1, stamp))
+                self._next_id += 1
+        self.objects = [o for o in self.objects if o.confirmed or stamp - o.last_seen <= self.tentative_timeout]
+
+    def _fuse(self, obj, z, r, stamp):
+        p = obj.covariance
+        gain = np.linalg.solve(p + r, p).T
+        ikh = np.eye(3) - gain
+        obj.position = obj.position + gain.dot(z - obj.position)
+        obj.covariance = symmetrise(ikh.dot(p).dot(ikh.T) + gain.dot(r).dot(gain.T))
+        obj.hits += 1
+        obj.confirmed = obj.confirmed or obj.hits >= self.confirm_hits
+        obj.last_seen = max(obj.last_seen, stamp)
+
+
+def merge_maps(maps, gate_chi2):
+    """Merge the confirmed objects of independent maps (one list per drone) into one list of MapObject.
+
+    Objects of the same colour within the gate are fused by adding information; two objects of the same map are
+    never merged with each other (a drone's own map already separates them)."""
+    clusters = []  # each: [members (source, obj), info matrix, info vector]
+    for source, objects in enumerate(maps):
+        for obj in sorted(objects, key=lambda o: np.trace(o.covariance)):
+            best, best_d2 = None, gate_chi2
+            for cluster in clusters:
+                if cluster["color"] != obj.color or source in cluster["sources"]:
+                    continue
+                cov = np.linalg.inv(cluster["info"])
+                d2 = mahalanobis_squared(obj.position - cov.dot(cluster["vector"]), cov + obj.covariance)
+                if d2 <= best_d2:
+                    best, best_d2 = cluster, d2
+            info = np.linalg.inv(obj.covariance)
+            if best is None:
+                clusters.append({"color": obj.color, "sources": {source}, "info": info,
+                                 "vector": info.dot(obj.position), "hits": obj.hits})
+            else:
+                best["sources"].add(source)
+                best["info"] = best["info"] + info
+                best["vector"] = best["vector"] + info.dot(obj.position)
+                best["hits"] += obj.hits
+    merged = []
+    for i, c in enumerate(clusters):
+        cov = symmetrise(np.linalg.inv(c["info"]))
+        merged.append(MapObject(i, c["color"], cov.dot(c["vector"]), cov, c["hits"], True))
+    return merged
+
+
+def map_centroid(objects):
+    """Centroid (3,) of the objects and its covariance (sum of covariances / n^2); (None, None) if empty."""
+    if not objects:
+        return None, None
+    n = len(objects)
+    centroid = np.mean([o.position for o in objects], axis=0)
+    covariance = np.sum([o.covariance for o in objects], axis=0) / float(n * n)
+    return centroid, covariance

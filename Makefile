@@ -21,8 +21,9 @@ integration: build
 bench: build
 	@source .catkin_ws/devel/setup.bash && $(ROS_PY) bench/run_all.py
 
+DEMO_OUT ?= $(CURDIR)/output/demo
 demo: build
-	@source .catkin_ws/devel/setup.bash && $(ROS_PY) -m perception_formation.tools.demo
+	@source .catkin_ws/devel/setup.bash && rosrun perception_formation mission --out $(DEMO_OUT) $(DEMO_ARGS)
 
 lint:
 	@$(ROS_PY) tools/run_tests.py --only lint

@@ -93,8 +93,9 @@ class Component:
         default_own = self.namespace.strip("/").split("/")[0] if self.namespace.strip("/") else names[0]
         own = self.param("uav_name", default_own, kind=str)
         if own not in names:
-            raise ParamError("parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), own,
-                                                                                      names))
+            raise ParamError(
+                "parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), own, names)
+            )
         return own, list(names)
 
     # -- life cycle --------------------------------------------------------------------------------------------

@@ -84,6 +84,23 @@ def bgr_image_msg(header, bgr):
     return msg
 
 
+def process_frame(locator, camera, rgb_msg, depth_msg, transform, world_frame, uav_name, camera_frame):
+    """(DetectionArray, colour array, blobs) of one synchronised frame: everything BlobDet does per frame except
+    the transport and the tf lookup. `transform` is the geometry_msgs/Transform world <- optical at the image
+    stamp. ValueError (frame to drop) on a bad encoding, empty or inconsistent images or a non-finite pose."""
+    color = image_to_array(rgb_msg, COLOR_ENCODINGS)
+    depth = image_to_array(depth_msg, DEPTH_ENCODINGS)
+    q, t = transform.rotation, transform.translation
+    rotation = quaternion_to_rotation(q.x, q.y, q.z, q.w)
+    translation = np.array([t.x, t.y, t.z])
+    if not np.all(np.isfinite(translation)):
+        raise ValueError("non-finite camera translation %r" % (translation.tolist(),))
+    detections, blobs = locator.process(color, rgb_msg.encoding, depth, depth_msg.encoding, camera, rotation,
+                                        translation)
+    msg = build_detection_array(rgb_msg.header, world_frame, uav_name, camera_frame, translation, detections)
+    return msg, color, blobs
+
+
 class BlobDet(Component):
     """Per-drone coloured-object detector on the downward RGB-D camera."""
 
@@ -190,12 +207,6 @@ class BlobDet(Component):
             rospy.logwarn_throttle(_WARN_PERIOD, "[%s] no valid camera_info on %s yet: no detections" % (
                 self.name, self.info_topic))
             return
-        try:
-            color = image_to_array(rgb_msg, COLOR_ENCODINGS)
-            depth = image_to_array(depth_msg, DEPTH_ENCODINGS)
-        except ValueError as err:
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: %s" % (self.name, err))
-            return
         camera_frame = rgb_msg.header.frame_id or info_frame
         stamp = rgb_msg.header.stamp
         if not camera_frame or stamp.is_zero():
@@ -204,23 +215,17 @@ class BlobDet(Component):
         try:
             tf = self.tf_buffer.lookup_transform(self.world_frame, camera_frame, stamp,
                                                  rospy.Duration(self.tf_timeout)).transform
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                tf2_ros.TransformException) as err:
+        except tf2_ros.TransformException as err:  # lookup, connectivity, extrapolation, timeout
             rospy.logwarn_throttle(_WARN_PERIOD, "[%s] no transform %s <- %s at the image time: no detections (%s)"
                                    % (self.name, self.world_frame, camera_frame, err))
             return
-        translation = np.array([tf.translation.x, tf.translation.y, tf.translation.z])
         try:
-            rotation = quaternion_to_rotation(tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w)
-            if not np.all(np.isfinite(translation)):
-                raise ValueError("non-finite translation %r" % (translation.tolist(),))
-            detections, blobs = self.locator.process(color, rgb_msg.encoding, depth, depth_msg.encoding, camera,
-                                                     rotation, translation)
+            msg, color, blobs = process_frame(self.locator, camera, rgb_msg, depth_msg, tf, self.world_frame,
+                                              self.uav_name, camera_frame)
         except ValueError as err:
             rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: %s" % (self.name, err))
             return
-        self.pub_detections.publish(build_detection_array(rgb_msg.header, self.world_frame, self.uav_name,
-                                                          camera_frame, translation, detections))
+        self.pub_detections.publish(msg)
         if self.pub_debug.get_num_connections() > 0:
             bgr = to_bgr(color, rgb_msg.encoding)
             bgr = self.locator.detector.draw(bgr.copy() if bgr is color else bgr, blobs)

@@ -37,10 +37,15 @@ def main():
     components_param = rospy.get_param("~components", list(REGISTRY))
     if isinstance(components_param, str):
         components_param = components_param.split()
-    if not (isinstance(components_param, list) and components_param and all(isinstance(c, str) for c in
-                                                                             components_param)):
-        rospy.logfatal("[%s] parameter %s must be a non-empty list of component names, got %r", rospy.get_name(),
-                       rospy.resolve_name("~components"), components_param)
+    if not (
+        isinstance(components_param, list) and components_param and all(isinstance(c, str) for c in components_param)
+    ):
+        rospy.logfatal(
+            "[%s] parameter %s must be a non-empty list of component names, got %r",
+            rospy.get_name(),
+            rospy.resolve_name("~components"),
+            components_param,
+        )
         sys.exit(2)
     namespace = rospy.get_namespace()
     loaded = []
@@ -52,8 +57,9 @@ def main():
             rospy.logfatal("[%s] component %s failed to initialise: %s", rospy.get_name(), name, err)
             sys.exit(2)
         except Exception as err:  # a crash in any component's set-up must name that component
-            rospy.logfatal("[%s] component %s failed to initialise: %s: %s", rospy.get_name(), name,
-                           type(err).__name__, err)
+            rospy.logfatal(
+                "[%s] component %s failed to initialise: %s: %s", rospy.get_name(), name, type(err).__name__, err
+            )
             sys.exit(2)
         rospy.loginfo("[%s] loaded %s", rospy.get_name(), name)
     for component in loaded:

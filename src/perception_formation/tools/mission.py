@@ -37,8 +37,12 @@ def parse_args(argv):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--rtf", type=float, default=1.0, help="real-time factor of the simulation")
     parser.add_argument("--duration", type=float, default=400.0, help="maximum simulated mission time [s]")
-    parser.add_argument("--search-radius", type=float, default=8.0,
-                        help="largest radius [m] of the searching circle before the search gives up")
+    parser.add_argument(
+        "--search-radius",
+        type=float,
+        default=8.0,
+        help="largest radius [m] of the searching circle before the search gives up",
+    )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
     parser.add_argument("--hold", type=float, default=20.0, help="time [s] the formation is held before landing")
     parser.add_argument("--formation-timeout", type=float, default=60.0)
@@ -108,14 +112,23 @@ class SystemLauncher:
         sim_config = os.path.join(self.out_dir, "sim_faults.yaml")
         with open(sim_config, "w") as handle:
             json.dump(sim_fault_params(self.args), handle)  # JSON is YAML
-        cmd = ["roslaunch", "-p", str(self.port), "--screen", "perception_formation",
-               "simulation.launch", "uav_names:=[%s]" % ",".join(self.args.uavs), "world:=%s" % self.args.world,
-               "rtf:=%s" % self.args.rtf, "seed:=%d" % self.args.seed, "mrs_profile:=%s" % self.args.mrs_profile,
-               "sim_config:=%s" % sim_config]
+        cmd = [
+            "roslaunch",
+            "-p",
+            str(self.port),
+            "--screen",
+            "perception_formation",
+            "simulation.launch",
+            "uav_names:=[%s]" % ",".join(self.args.uavs),
+            "world:=%s" % self.args.world,
+            "rtf:=%s" % self.args.rtf,
+            "seed:=%d" % self.args.seed,
+            "mrs_profile:=%s" % self.args.mrs_profile,
+            "sim_config:=%s" % sim_config,
+        ]
         self.log = open(os.path.join(self.out_dir, "launch.log"), "w")
         print("[mission] starting: %s (log: %s)" % (" ".join(cmd), self.log.name), flush=True)
-        self.process = subprocess.Popen(cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT,
-                                        preexec_fn=os.setsid)
+        self.process = subprocess.Popen(cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
 
     def alive(self):
         return self.process is not None and self.process.poll() is None
@@ -139,19 +152,32 @@ class BagRecorder:
     def __init__(self, path, uavs, mrs_profile):
         self.path = path
         odom = "odometry/odom_main" if mrs_profile == "1.0" else "estimation_manager/odom_main"
-        topics = ["/mission/events", "/stub_sim/ground_truth/objects", "/stub_sim/ground_truth/uav_poses",
-                  "/stub_sim/collisions", "/stub_sim/real_time_factor"]
+        topics = [
+            "/mission/events",
+            "/stub_sim/ground_truth/objects",
+            "/stub_sim/ground_truth/uav_poses",
+            "/stub_sim/collisions",
+            "/stub_sim/real_time_factor",
+        ]
         for uav in uavs:
-            topics += ["/%s/%s" % (uav, t) for t in (odom, "blob_det/detections", "sens_fuse/estimate",
-                                                     "sens_fuse/goal", "motion_optimizer/state",
-                                                     "motion_optimizer/claim", "motion_optimizer/reference")]
+            topics += [
+                "/%s/%s" % (uav, t)
+                for t in (
+                    odom,
+                    "blob_det/detections",
+                    "sens_fuse/estimate",
+                    "sens_fuse/goal",
+                    "motion_optimizer/state",
+                    "motion_optimizer/claim",
+                    "motion_optimizer/reference",
+                )
+            ]
         self.topics = topics
         self.process = None
 
     def start(self):
         cmd = ["rosbag", "record", "--quiet", "-O", self.path] + self.topics
-        self.process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                                        preexec_fn=os.setsid)
+        self.process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
 
     def stop(self):
         if self.process is None or self.process.poll() is not None:
@@ -253,22 +279,42 @@ class Mission:
         self.proxies = {}
         for uav in self.args.uavs:
             self.subscribers += [
-                rospy.Subscriber("/%s/%s" % (uav, odom), Odometry, lambda m, u=uav: self.team.on_odometry(u, m),
-                                 queue_size=1),
-                rospy.Subscriber("/%s/sens_fuse/estimate" % uav, CentroidEstimate,
-                                 lambda m, u=uav: self.team.on_estimate(u, m), queue_size=1),
-                rospy.Subscriber("/%s/motion_optimizer/claim" % uav, FormationClaim,
-                                 lambda m, u=uav: self.team.on_claim(u, m), queue_size=1),
-                rospy.Subscriber("/%s/motion_optimizer/state" % uav, MotionState,
-                                 lambda m, u=uav: self.team.on_state(u, m), queue_size=5),
-                rospy.Subscriber("/%s/blob_det/detections" % uav, DetectionArray,
-                                 lambda m, u=uav: self.team.on_detections(u, m, self.now()), queue_size=5),
+                rospy.Subscriber(
+                    "/%s/%s" % (uav, odom), Odometry, lambda m, u=uav: self.team.on_odometry(u, m), queue_size=1
+                ),
+                rospy.Subscriber(
+                    "/%s/sens_fuse/estimate" % uav,
+                    CentroidEstimate,
+                    lambda m, u=uav: self.team.on_estimate(u, m),
+                    queue_size=1,
+                ),
+                rospy.Subscriber(
+                    "/%s/motion_optimizer/claim" % uav,
+                    FormationClaim,
+                    lambda m, u=uav: self.team.on_claim(u, m),
+                    queue_size=1,
+                ),
+                rospy.Subscriber(
+                    "/%s/motion_optimizer/state" % uav,
+                    MotionState,
+                    lambda m, u=uav: self.team.on_state(u, m),
+                    queue_size=5,
+                ),
+                rospy.Subscriber(
+                    "/%s/blob_det/detections" % uav,
+                    DetectionArray,
+                    lambda m, u=uav: self.team.on_detections(u, m, self.now()),
+                    queue_size=5,
+                ),
             ]
-            names = {"takeoff": ("uav_manager/takeoff", Trigger), "land": ("uav_manager/land", Trigger),
-                     "set_mode": ("motion_optimizer/set_mode", SetMode),
-                     "set_flag": ("motion_optimizer/set_flag", SetFlag),
-                     "set_search_circle": ("motion_optimizer/set_search_circle", SetSearchCircle),
-                     "get_state": ("motion_optimizer/get_state", GetState)}
+            names = {
+                "takeoff": ("uav_manager/takeoff", Trigger),
+                "land": ("uav_manager/land", Trigger),
+                "set_mode": ("motion_optimizer/set_mode", SetMode),
+                "set_flag": ("motion_optimizer/set_flag", SetFlag),
+                "set_search_circle": ("motion_optimizer/set_search_circle", SetSearchCircle),
+                "get_state": ("motion_optimizer/get_state", GetState),
+            }
             for key, (service, kind) in names.items():
                 full = "/%s/%s" % (uav, service)
                 rospy.wait_for_service(full, timeout=timeout)
@@ -332,18 +378,22 @@ class Mission:
     def print_progress(self):
         errors = self.team.slot_errors()
         estimates = self.team.estimates()
-        objects = ",".join(str(estimates[u].num_objects) if u in estimates and estimates[u].valid else "-"
-                           for u in self.args.uavs)
+        objects = ",".join(
+            str(estimates[u].num_objects) if u in estimates and estimates[u].valid else "-" for u in self.args.uavs
+        )
         slots = " ".join("%s:%s" % (u, "-" if errors[u] is None else "%.2fm" % errors[u]) for u in self.args.uavs)
-        print("[mission] t=%6.1f s %-14s objects[%s] slot distance %s" % (self.now(), self.phase, objects, slots),
-              flush=True)
+        print(
+            "[mission] t=%6.1f s %-14s objects[%s] slot distance %s" % (self.now(), self.phase, objects, slots),
+            flush=True,
+        )
 
     def takeoff(self):
         self.enter("takeoff")
         self.call_all("takeoff")
         height = 2.0
-        return self.wait_until(lambda: all(p[2] > height for p in self.team.position.values()), 60.0,
-                               "all drones above %.1f m" % height)
+        return self.wait_until(
+            lambda: all(p[2] > height for p in self.team.position.values()), 60.0, "all drones above %.1f m" % height
+        )
 
     def estimate_stable(self):
         """Every drone has a valid, non-ageing estimate, they agree, and it stopped moving for 3 s."""
@@ -436,9 +486,14 @@ class Mission:
             success = False
         wall, sim = time.time() - wall_start, self.now() - sim_start
         self.enter("done")
-        self.emit("result", mission_success=bool(success), reason=self.result_reason or "ok",
-                  achieved_real_time_factor=sim / wall if wall > 0 else 0.0, wall_duration_s=wall,
-                  sim_duration_s=sim)
+        self.emit(
+            "result",
+            mission_success=bool(success),
+            reason=self.result_reason or "ok",
+            achieved_real_time_factor=sim / wall if wall > 0 else 0.0,
+            wall_duration_s=wall,
+            sim_duration_s=sim,
+        )
         time.sleep(1.0)  # let the recorder take the last events
         return success
 
@@ -447,10 +502,17 @@ def world_summary(world, world_file):
     detectable = world.detectable_objects()
     positions = np.array([o.position for o, _ in detectable]).reshape(-1, 3)
     centroid = positions[:, :2].mean(axis=0).tolist() if len(positions) else [math.nan, math.nan]
-    return {"world": world.name, "world_file": os.path.abspath(world_file), "true_centroid": centroid,
-            "detectable_objects": [{"color": c, "position": list(map(float, o.position))} for o, c in detectable],
-            "safety_area": {"polygon": world.safety_area.polygon.tolist(), "min_z": world.safety_area.min_z,
-                            "max_z": world.safety_area.max_z}}
+    return {
+        "world": world.name,
+        "world_file": os.path.abspath(world_file),
+        "true_centroid": centroid,
+        "detectable_objects": [{"color": c, "position": list(map(float, o.position))} for o, c in detectable],
+        "safety_area": {
+            "polygon": world.safety_area.polygon.tolist(),
+            "min_z": world.safety_area.min_z,
+            "max_z": world.safety_area.max_z,
+        },
+    }
 
 
 def main(argv=None):
@@ -478,8 +540,15 @@ def main(argv=None):
         while mission.events.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.1)
         safety_distance = rospy.get_param("/%s/motion_optimizer/safety_distance" % args.uavs[0], 1.5)
-        mission.emit("start", uavs=args.uavs, seed=args.seed, rtf=args.rtf, safety_distance=safety_distance,
-                     wall_time=time.time(), **world_summary(world, world_file))
+        mission.emit(
+            "start",
+            uavs=args.uavs,
+            seed=args.seed,
+            rtf=args.rtf,
+            safety_distance=safety_distance,
+            wall_time=time.time(),
+            **world_summary(world, world_file),
+        )
         success = mission.run()
         print("[mission] %s: %s" % ("SUCCESS" if success else "FAILED", mission.result_reason or "ok"), flush=True)
     finally:

@@ -1,0 +1,131 @@
+"""Scripted, ROS-free multi-drone simulation that measures the fusion choices (numbers for docs/fusion.md).
+
+`python3 -m perception_formation.fusion.evaluation` prints, for each mode and averaging, the goal error against the
+true centroid of the detectable objects, the NEES of the shared estimate and the disagreement between drones.
+Scenario: objects on the ground, drones hovering on small circles at 5 m with a downward camera whose footprint
+covers only part of the objects, 30 Hz camera with jitter, estimates exchanged at 10 Hz with 50 ms latency, and a
+burst of false positives (a part of the drone hanging in front of the camera, thesis Fig. 5.14).
+"""
+
+import numpy as np
+
+from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, MODES, OBJECT_MAP, CentroidFusion, FusionConfig
+from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
+
+OBJECTS = (
+    ("red", (-4.0, -1.5, 0.0)), ("blue", (-2.5, 2.0, 0.0)), ("purple", (0.0, -2.5, 0.0)),
+    ("red", (1.5, 1.5, 0.0)), ("blue", (4.0, -1.0, 0.0)), ("purple", (4.5, 2.5, 0.0)),
+)
+DRONE_CENTRES = ((-3.0, 0.0), (0.5, 0.0), (4.0, 0.5))
+ALTITUDE = 5.0
+FOOTPRINT = 3.2  # [m] horizontal radius seen by the camera
+CAMERA_DT = 1.0 / 30.0
+EXCHANGE_DT = 0.1
+LATENCY = 0.05
+
+
+def drone_position(i, t):
+    cx, cy = DRONE_CENTRES[i % len(DRONE_CENTRES)]
+    a = 2.0 * np.pi * t / 20.0 + i
+    return np.array([cx + np.cos(a), cy + np.sin(a), ALTITUDE])
+
+
+def detection_covariance(range_m):
+    s = 0.03 + 0.01 * range_m
+    return np.diag([s * s, s * s, (2.0 * s) ** 2])
+
+
+def visible(i, t):
+    p = drone_position(i, t)
+    return [(c, np.array(o)) for c, o in OBJECTS if np.hypot(o[0] - p[0], o[1] - p[1]) <= FOOTPRINT]
+
+
+def detectable_centroid(num_drones, duration):
+    seen = set()
+    for t in np.arange(0.0, duration, 0.5):
+        for i in range(num_drones):
+            seen.update(tuple(o) for _, o in visible(i, t))
+    return np.mean(np.array(sorted(seen)), axis=0)
+
+
+def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false_positive=(30.0, 31.0), config=None):
+    """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m]."""
+    rng = np.random.RandomState(seed)
+    names = ["uav%d" % (i + 1) for i in range(num_drones)]
+    cfg = config if config is not None else FusionConfig()
+    cfg.mode, cfg.averaging = mode, averaging
+    fusions = [CentroidFusion(n, names, cfg) for n in names]
+    truth = detectable_centroid(num_drones, duration)
+    in_flight = []  # (arrival time, receiver index, SharedEstimate, objects)
+    next_frame = [0.01 * i for i in range(num_drones)]
+    next_exchange = 0.0
+    goal_err, est_err, nees, spread = [], [], [], []
+    t = 0.0
+    while t < duration:
+        t = min(min(next_frame), next_exchange)
+        for item in [m for m in in_flight if m[0] <= t]:
+            in_flight.remove(item)
+            fusions[item[1]].add_neighbour(item[2], item[3])
+        if t == next_exchange:
+            for i, f in enumerate(fusions):
+                f.tick(t)
+                e = f.estimate()
+                if e.valid:
+                    for j in range(num_drones):
+                        if j != i:
+                            copy = SharedEstimate(e.name, e.stamp, e.x, e.P, e.valid, e.spread, e.num_objects)
+                            in_flight.append((t + LATENCY, j, copy, f.shared_objects()))
+            if t >= settle:
+                goals = []
+                for f in fusions:
+                    g, e = f.goal(), f.estimate()
+                    if not (g.valid and e.valid):
+                        continue
+                    goals.append(g.centroid)
+                    goal_err.append(np.linalg.norm(g.centroid - truth))
+                    d = e.x[:3] - truth
+                    est_err.append(np.linalg.norm(d))
+                    nees.append(float(d.dot(np.linalg.solve(e.P[:3, :3], d))))
+                if len(goals) > 1:
+                    spread.append(max(np.linalg.norm(a - b) for a in goals for b in goals))
+            next_exchange += EXCHANGE_DT
+            continue
+        i = int(np.argmin(next_frame))
+        next_frame[i] += CAMERA_DT * (1.0 + 0.1 * rng.uniform(-1.0, 1.0))
+        p = drone_position(i, t)
+        detections = []
+        for color, o in visible(i, t):
+            cov = detection_covariance(np.linalg.norm(o - p))
+            detections.append((color, rng.multivariate_normal(o, cov), cov))
+        if i == 0 and false_positive[0] <= t < false_positive[1] and rng.uniform() < 0.7:
+            cov = detection_covariance(0.3)
+            detections.append(("red", p - np.array([0.2, 0.0, 0.3]) + rng.normal(0.0, 0.02, 3), cov))
+        fusions[i].add_detections(detections, t)
+    return {
+        "goal_rmse": float(np.sqrt(np.mean(np.square(goal_err)))),
+        "estimate_rmse": float(np.sqrt(np.mean(np.square(est_err)))),
+        "nees": float(np.mean(nees)),
+        "disagreement": float(np.max(spread)) if spread else float("nan"),
+    }
+
+
+def table(seeds=(1, 2, 3), config_factory=FusionConfig):
+    rows = []
+    for mode in MODES:
+        for averaging in AVERAGINGS:
+            runs = [run(mode, averaging, seed=s, config=config_factory()) for s in seeds]
+            rows.append((mode, averaging, {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}))
+    return rows
+
+
+def main():
+    print("%-16s %-12s %10s %13s %8s %13s" % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees", "disagreement"))
+    for mode, averaging, m in table():
+        print("%-16s %-12s %10.3f %13.3f %8.2f %13.3f" % (
+            mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"]))
+
+
+if __name__ == "__main__":
+    main()
+
+__all__ = ["run", "table", "CENTROID_MEMORY", "OBJECT_MAP"]

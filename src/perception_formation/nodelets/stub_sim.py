@@ -1,0 +1,422 @@
+"""StubSim: one global node that stands in for the MRS UAV System, Gazebo and a downward RealSense per drone.
+
+Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
+driven by the wall clock at the requested real-time factor and publishes /clock, odometry, tf and the rendered
+cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls at once.
+"""
+
+import json
+import math
+import os
+import threading
+import time
+
+import cv2
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Pose, PoseArray, TransformStamped
+from mrs_msgs.msg import PoseWithCovarianceArrayStamped, PoseWithCovarianceIdentified, ReferenceStamped
+from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger, TriggerResponse
+from visualization_msgs.msg import Marker, MarkerArray
+
+from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.perception.sensor_model import RGBDSensorModel
+from perception_formation.sim.control_interface import ORIGIN_FRAMES
+from perception_formation.sim.flight import CONSTRAINTS
+from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN, RGBDRenderer
+from perception_formation.sim.simulation import CAMERA_OFFSET_FCU, Faults, Simulation
+from perception_formation.sim.world import load_world, resolve_world_path
+
+PHYSICS_RATE = 100.0
+SLOW_ODOM_RATE = 2.0
+GROUND_TRUTH_RATE = 20.0
+#: Wall seconds over which the achieved real-time factor is measured and published.
+RTF_WINDOW = 2.0
+#: Physics steps run at most per loop pass; beyond that the simulation lags rather than bursts.
+MAX_STEPS_PER_PASS = 10
+
+
+def _worlds_dir():
+    try:
+        import rospkg
+
+        return os.path.join(rospkg.RosPack().get_path("perception_formation"), "config", "worlds")
+    except Exception:  # not in a ROS package path: the source tree layout
+        here = os.path.dirname(os.path.abspath(__file__))
+        return os.path.normpath(os.path.join(here, "..", "..", "..", "config", "worlds"))
+
+
+def _quaternion(rot):
+    """(x, y, z, w) of a rotation matrix."""
+    m = rot
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        return ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s)
+    i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2.0 * math.sqrt(max(1e-12, 1.0 + m[i, i] - m[j, j] - m[k, k]))
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = 0.25 * s
+    q[j] = (m[j, i] + m[i, j]) / s
+    q[k] = (m[k, i] + m[i, k]) / s
+    q[3] = (m[k, j] - m[j, k]) / s
+    return tuple(q)
+
+
+def _is_color(value):
+    return (isinstance(value, list) and len(value) == 3
+            and all(isinstance(c, (int, float)) and not isinstance(c, bool) and 0.0 <= c <= 1.0 for c in value))
+
+
+class _DroneWire:
+    """Publishers and frame names of one drone."""
+
+    def __init__(self, name, origin_frame, profile):
+        self.name = name
+        self.origin_frame = origin_frame
+        self.fcu_frame = name + "/fcu"
+        self.optical_frame = name + "/rgbd_down/color_optical"
+        odom_topic = "estimation_manager/odom_main" if profile == "1.5" else "odometry/odom_main"
+        self.odom_pub = rospy.Publisher("/%s/%s" % (name, odom_topic), Odometry, queue_size=10)
+        self.slow_odom_pub = (rospy.Publisher("/%s/odometry/slow_odom" % name, Odometry, queue_size=10)
+                              if profile == "1.0" else None)
+        self.image_pub = rospy.Publisher("/%s/rgbd_down/color/image_raw" % name, Image, queue_size=2)
+        self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image,
+                                         queue_size=2)
+        self.info_pub = rospy.Publisher("/%s/rgbd_down/color/camera_info" % name, CameraInfo, queue_size=2)
+
+
+class StubSim(Component):
+    """Simulates every drone of uav_names: MRS control interface, flight, odometry, tf, RGB-D cameras."""
+
+    default_name = "stub_sim"
+
+    def initialize(self):
+        uav_names = self.global_param("uav_names")
+        if not (isinstance(uav_names, list) and uav_names and all(isinstance(n, str) and n for n in uav_names)
+                and len(set(uav_names)) == len(uav_names)):
+            raise ParamError("parameter uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
+        world_name = self.param("world", kind=str, why="a world yaml path or a name in config/worlds")
+        try:
+            self.world = load_world(resolve_world_path(world_name, _worlds_dir()))
+        except (ValueError, OSError) as err:
+            raise ParamError("parameter %s: %s" % (self.private("world"), err))
+        if len(self.world.spawns) < len(uav_names):
+            raise ParamError("parameter %s: world %s has %d spawns for %d drones" % (
+                self.private("world"), self.world.name, len(self.world.spawns), len(uav_names)))
+        profile = self.param("mrs_profile", "1.0", kind=str, check=lambda v: v in ORIGIN_FRAMES,
+                             why="one of %s" % ", ".join(sorted(ORIGIN_FRAMES)))
+        self.rtf = self.param("real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0,
+                              why="in [0.01, 100]")
+        self.publish_clock = self.param("publish_clock", True, kind=bool)
+        if not self.publish_clock and self.rtf != 1.0:
+            raise ParamError("parameter %s must be 1.0 when publish_clock is false (stamps follow the wall clock)"
+                             % self.private("real_time_factor"))
+        constraints = self.param("constraints", "medium", kind=str, check=lambda v: v in CONSTRAINTS,
+                                 why="one of %s" % ", ".join(CONSTRAINTS))
+        width = self.param("camera/width", 640, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
+        height = self.param("camera/height", 480, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
+        camera_rate = self.param("camera/rate", 30.0, kind=float, check=lambda v: 0 < v <= PHYSICS_RATE,
+                                 why="in (0, %g] Hz" % PHYSICS_RATE)
+        default_sensor = RGBDSensorModel.realsense_d435(width, height)
+        nonneg = dict(kind=float, check=lambda v: v >= 0.0, why=">= 0")
+        image_sigma = self.param("noise/image_sigma", 2.0, **nonneg)
+        depth_sigma0 = self.param("noise/depth_sigma0", default_sensor.depth_sigma0, **nonneg)
+        depth_sigma_k = self.param("noise/depth_sigma_k", default_sensor.depth_sigma_k, **nonneg)
+        missing = self.param("noise/missing_depth_fraction", 0.01, kind=float, check=lambda v: 0.0 <= v < 1.0,
+                             why="in [0, 1)")
+        wind_sigma = self.param("wind/sigma", 0.0, **nonneg)
+        wind_tau = self.param("wind/tau", 2.0, kind=float, check=lambda v: v > 0.0, why="> 0 s")
+        collision = self.param("collision_distance", 1.0, kind=float, check=lambda v: v > 0.0, why="> 0 m")
+        in_fleet = dict(kind=str, check=lambda v: v == "" or v in uav_names, why="'' or one of uav_names")
+        faults = Faults(
+            false_positive_uav=self.param("fault/false_positive_uav", "", **in_fleet),
+            false_positive_color=self.param("fault/false_positive_color", [1.0, 0.0, 0.0], kind=list,
+                                            check=_is_color, why="[r, g, b] in [0, 1]"),
+            camera_stop_uav=self.param("fault/camera_stop_uav", "", **in_fleet),
+            camera_stop_time=self.param("fault/camera_stop_time", 0.0, **nonneg),
+            drone_fail_uav=self.param("fault/drone_fail_uav", "", **in_fleet),
+            drone_fail_time=self.param("fault/drone_fail_time", 0.0, **nonneg),
+        )
+        self.autostart = self.param("autostart", False, kind=bool)
+        seed = self.param("seed", 0, kind=int)
+
+        cv2.setNumThreads(1)
+        self.sensor = RGBDSensorModel.realsense_d435(width, height, depth_sigma0=depth_sigma0,
+                                                     depth_sigma_k=depth_sigma_k)
+        self.renderer = RGBDRenderer(self.world, self.sensor, image_sigma, depth_sigma0, depth_sigma_k, missing,
+                                     seed)
+        self.sim = Simulation(self.world, uav_names, profile, constraints, PHYSICS_RATE, camera_rate, faults,
+                              wind_sigma, wind_tau, collision, seed)
+        self.origin_frame = ORIGIN_FRAMES[profile]
+        self.wires = {n: _DroneWire(n, "%s/%s" % (n, self.origin_frame), profile) for n in uav_names}
+        self.camera_info = self._camera_info_template()
+
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
+        self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
+        self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
+        self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)
+        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._publish_world()
+        self._services = []
+        self._subscribers = []
+        for name in uav_names:
+            self._advertise(name)
+        self.wall_base = None  # set when the loop starts
+        self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
+        self._running = True
+        self._thread = threading.Thread(target=self._loop, name="stub_sim_loop", daemon=True)
+        self.is_initialized = True
+        if self.autostart:
+            for name in uav_names:
+                self.sim.takeoff(name)
+        self._thread.start()
+
+    def shutdown(self):
+        self._running = False
+
+    # -- static outputs ------------------------------------------------------------------------------------------
+    def _camera_info_template(self):
+        s = self.sensor
+        info = CameraInfo()
+        info.width, info.height = s.width, s.height
+        info.distortion_model = "plumb_bob"
+        info.D = [0.0] * 5
+        info.K = [s.fx, 0.0, s.cx, 0.0, s.fy, s.cy, 0.0, 0.0, 1.0]
+        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.P = [s.fx, 0.0, s.cx, 0.0, 0.0, s.fy, s.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info
+
+    def _publish_world(self):
+        """Latched ground truth of the objects (markers, poses, JSON) and the static camera mounts."""
+        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
+        stamp = self._stamp(0.0)
+        markers = MarkerArray()
+        poses = PoseWithCovarianceArrayStamped()
+        poses.header.frame_id = frame
+        poses.header.stamp = stamp
+        for i, obj in enumerate(self.world.objects):
+            m = Marker()
+            m.header.frame_id = frame
+            m.header.stamp = stamp
+            m.ns = obj.color_class() or "undetectable"
+            m.id = i
+            m.type = Marker.CYLINDER if obj.shape == "disc" else Marker.CUBE
+            m.action = Marker.ADD
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in obj.position)
+            m.pose.orientation.z, m.pose.orientation.w = math.sin(0.5 * obj.yaw), math.cos(0.5 * obj.yaw)
+            m.scale.x = m.scale.y = obj.size
+            m.scale.z = obj.thickness
+            m.color.r, m.color.g, m.color.b = obj.color
+            m.color.a = 1.0
+            markers.markers.append(m)
+            p = PoseWithCovarianceIdentified()
+            p.id = i
+            p.pose.position.x, p.pose.position.y, p.pose.position.z = (float(v) for v in obj.top_center)
+            p.pose.orientation.w = 1.0
+            poses.poses.append(p)
+        self.objects_pub = rospy.Publisher(self.private("ground_truth/objects"), MarkerArray, queue_size=1,
+                                           latch=True)
+        self.objects_pub.publish(markers)
+        self.object_poses_pub = rospy.Publisher(self.private("ground_truth/object_poses"),
+                                                PoseWithCovarianceArrayStamped, queue_size=1, latch=True)
+        self.object_poses_pub.publish(poses)
+        description = self.world.to_dict()
+        description["uav_names"] = [d.name for d in self.sim.drones]
+        description["frame_id"] = frame
+        self.world_pub = rospy.Publisher(self.private("ground_truth/world"), String, queue_size=1, latch=True)
+        self.world_pub.publish(String(data=json.dumps(description)))
+        mounts = []
+        qx, qy, qz, qw = _quaternion(R_FCU_OPTICAL_DOWN)
+        for drone in self.sim.drones:
+            wire = self.wires[drone.name]
+            t = TransformStamped()
+            t.header.stamp = stamp
+            t.header.frame_id = wire.fcu_frame
+            t.child_frame_id = wire.optical_frame
+            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = CAMERA_OFFSET_FCU
+            t.transform.rotation.x, t.transform.rotation.y = qx, qy
+            t.transform.rotation.z, t.transform.rotation.w = qz, qw
+            mounts.append(t)
+        self.static_tf.sendTransform(mounts)
+
+    # -- services ------------------------------------------------------------------------------------------------
+    def _advertise(self, name):
+        def answer(kind, result):
+            ok, msg = result
+            if not ok:
+                rospy.logwarn_throttle(1.0, "[%s] %s %s refused: %s" % (self.name, name, kind, msg))
+            return ok, msg
+
+        def reference_srv(req):
+            with self.lock:
+                ok, msg = answer("reference", self.sim.reference(name, req.header.frame_id, _point(req.reference),
+                                                                 req.reference.heading))
+            return ReferenceStampedSrvResponse(success=ok, message=msg)
+
+        def reference_topic(msg):
+            if not self.is_initialized:
+                return
+            with self.lock:
+                answer("reference (topic)", self.sim.reference(name, msg.header.frame_id, _point(msg.reference),
+                                                               msg.reference.heading))
+
+        def goto_srv(req):
+            with self.lock:
+                ok, msg = answer("goto", self.sim.goto(name, list(req.goal)))
+            return Vec4Response(success=ok, message=msg)
+
+        def goto_relative_srv(req):
+            with self.lock:
+                ok, msg = answer("goto_relative", self.sim.goto_relative(name, list(req.goal)))
+            return Vec4Response(success=ok, message=msg)
+
+        def takeoff_srv(_req):
+            with self.lock:
+                ok, msg = answer("takeoff", self.sim.takeoff(name))
+            return TriggerResponse(success=ok, message=msg)
+
+        def land_srv(_req):
+            with self.lock:
+                ok, msg = answer("land", self.sim.land(name))
+            return TriggerResponse(success=ok, message=msg)
+
+        base = "/" + name
+        self._services += [
+            rospy.Service(base + "/control_manager/reference", ReferenceStampedSrv, reference_srv),
+            rospy.Service(base + "/control_manager/goto", Vec4, goto_srv),
+            rospy.Service(base + "/control_manager/goto_relative", Vec4, goto_relative_srv),
+            rospy.Service(base + "/uav_manager/takeoff", Trigger, takeoff_srv),
+            rospy.Service(base + "/uav_manager/land", Trigger, land_srv),
+        ]
+        self._subscribers.append(rospy.Subscriber(base + "/control_manager/reference", ReferenceStamped,
+                                                  reference_topic, queue_size=10))
+
+    # -- the loop ------------------------------------------------------------------------------------------------
+    def _stamp(self, sim_time):
+        return rospy.Time.from_sec(self.stamp_base + sim_time)
+
+    def _loop(self):
+        """Fixed physics steps paced by the wall clock at the real-time factor; cameras when due."""
+        self.wall_base = time.monotonic()
+        sim_base = 0.0
+        rtf_wall, rtf_sim = self.wall_base, 0.0
+        dt = self.sim.dt
+        while self._running and not rospy.is_shutdown():
+            now = time.monotonic()
+            target = sim_base + (now - self.wall_base) * self.rtf
+            steps = 0
+            while self.sim.time + dt <= target + 1e-9 and steps < MAX_STEPS_PER_PASS:
+                self._physics_step()
+                steps += 1
+            if steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
+                # cannot keep up: drop the backlog instead of bursting
+                self.wall_base, sim_base = time.monotonic(), self.sim.time
+            for drone in self._due_cameras():
+                self._publish_camera(drone)
+            now = time.monotonic()
+            if now - rtf_wall >= RTF_WINDOW:
+                achieved = (self.sim.time - rtf_sim) / (now - rtf_wall)
+                self.rtf_pub.publish(Float64(data=achieved))
+                if achieved < 0.9 * self.rtf:
+                    rospy.logwarn_throttle(10.0, "[%s] cannot keep up: real-time factor %.2f of %.2f requested"
+                                           % (self.name, achieved, self.rtf))
+                rtf_wall, rtf_sim = now, self.sim.time
+            wait = (self.sim.time + dt - sim_base) / self.rtf - (time.monotonic() - self.wall_base)
+            if wait > 0:
+                time.sleep(wait)
+
+    def _due_cameras(self):
+        with self.lock:
+            return self.sim.due_cameras()
+
+    def _physics_step(self):
+        with self.lock:
+            collisions = self.sim.step()
+            sim_time = self.sim.time
+            states = [(d, d.body.true_position(), d.body.true_rotation(), d.body.true_velocity(),
+                       d.body.heading_rate, d.failed) for d in self.sim.drones]
+        stamp = self._stamp(sim_time)
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+        transforms = []
+        slow = self.sim.steps % int(round(PHYSICS_RATE / SLOW_ODOM_RATE)) == 0
+        for drone, pos, rot, vel, yaw_rate, failed in states:
+            if failed:
+                continue  # a dead drone's estimator and autopilot are silent
+            wire = self.wires[drone.name]
+            odom = Odometry()
+            odom.header.stamp = stamp
+            odom.header.frame_id = wire.origin_frame
+            odom.child_frame_id = wire.fcu_frame
+            p = odom.pose.pose
+            p.position.x, p.position.y, p.position.z = pos
+            q = _quaternion(rot)
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = q
+            body_vel = rot.T @ vel
+            odom.twist.twist.linear.x, odom.twist.twist.linear.y, odom.twist.twist.linear.z = body_vel
+            odom.twist.twist.angular.z = yaw_rate
+            wire.odom_pub.publish(odom)
+            if slow and wire.slow_odom_pub is not None:
+                wire.slow_odom_pub.publish(odom)
+            t = TransformStamped()
+            t.header.stamp = stamp
+            t.header.frame_id = wire.origin_frame
+            t.child_frame_id = wire.fcu_frame
+            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = pos
+            t.transform.rotation = p.orientation
+            transforms.append(t)
+        if transforms:
+            self.tf_pub.sendTransform(transforms)
+        if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
+            self._publish_ground_truth(stamp, states)
+        for a, b, dist in collisions:
+            rospy.logwarn("[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
+                          % (self.name, a, b, dist, self.sim.collision_distance))
+            self.collision_pub.publish(String(data=json.dumps(
+                {"time": sim_time, "uavs": [a, b], "distance": dist})))
+
+    def _publish_ground_truth(self, stamp, states):
+        msg = PoseArray()
+        msg.header.stamp = stamp
+        msg.header.frame_id = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
+        for _drone, pos, rot, _vel, _rate, _failed in states:
+            pose = Pose()
+            pose.position.x, pose.position.y, pose.position.z = pos
+            q = _quaternion(rot)
+            pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+            msg.poses.append(pose)
+        self.gt_pub.publish(msg)
+
+    def _publish_camera(self, drone):
+        with self.lock:
+            pose = drone.camera_pose()
+            sim_time = self.sim.time
+        rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
+        stamp = self._stamp(sim_time)
+        wire = self.wires[drone.name]
+        h, w = depth.shape
+        image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
+        image.header.stamp = stamp
+        image.header.frame_id = wire.optical_frame
+        depth_msg = Image(height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w,
+                          data=depth.astype("<u2").tobytes())
+        depth_msg.header = image.header
+        info = self.camera_info
+        info.header = image.header
+        wire.image_pub.publish(image)
+        wire.depth_pub.publish(depth_msg)
+        wire.info_pub.publish(info)
+
+
+def _point(reference):
+    p = reference.position
+    return [p.x, p.y, p.z]

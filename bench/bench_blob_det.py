@@ -5,18 +5,19 @@ node: BlobDet's whole per-frame path without ROS transport (sensor_msgs/Image ->
 depths, projection, covariances, DetectionArray build) = perception_formation.nodelets.blob_det.process_frame.
 floor: GaussianBlur 5x5, cvtColor to HSV, inRange once per HSV band (4: red has two), findContours per colour
 and minEnclosingCircle per contour, on the same frame. Both run interleaved in the same process, single-threaded
-OpenCV (one core); the figures are medians over the runs. Needs the built messages (source devel/setup.bash).
+OpenCV (one core); both figures are the medians of the least disturbed of several blocks of frames.
+Needs the built messages (source devel/setup.bash).
 """
 
 import time
 
 import cv2
 import numpy as np
+import rospy
 from geometry_msgs.msg import Transform
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-import rospy
 from perception_formation.nodelets.blob_det import process_frame
 from perception_formation.perception.blob_detector import BlobDetector
 from perception_formation.perception.blob_locator import BlobLocator
@@ -25,10 +26,16 @@ from perception_formation.perception.projection import CameraIntrinsics, RGBDCam
 from perception_formation.perception.synthetic_images import PLATE_BGR, draw_square, grass
 
 W, H = 640, 480
-FRAMES = 300
+BLOCKS, FRAMES_PER_BLOCK = 6, 50
 DRONES, RATE_HZ = 3, 30.0
-PLATES = [("red", (120, 100)), ("blue", (320, 140)), ("purple", (520, 110)), ("red", (200, 330)),
-          ("blue", (420, 360)), ("purple", (560, 400))]
+PLATES = [
+    ("red", (120, 100)),
+    ("blue", (320, 140)),
+    ("purple", (520, 110)),
+    ("red", (200, 330)),
+    ("blue", (420, 360)),
+    ("purple", (560, 400)),
+]
 
 
 def scene():
@@ -70,23 +77,29 @@ def run():
     rgb = np.frombuffer(rgb_msg.data, np.uint8).reshape(H, W, 3)
     bands = [[(np.array(b.lower, np.uint8), np.array(b.upper, np.uint8)) for b in c.bands] for c in colors]
 
-    msg = process_frame(locator, camera, rgb_msg, depth_msg, transform, "uav1/gps_origin", "uav1",
-                        rgb_msg.header.frame_id)[0]
+    msg = process_frame(
+        locator, camera, rgb_msg, depth_msg, transform, "uav1/gps_origin", "uav1", rgb_msg.header.frame_id
+    )[0]
     if sorted(d.color for d in msg.detections) != sorted(name for name, _ in PLATES):
         raise RuntimeError("benchmark scene not detected as drawn: %r" % [d.color for d in msg.detections])
 
-    node_times, floor_times = [], []
-    for _ in range(FRAMES):
-        t0 = time.perf_counter()
-        process_frame(locator, camera, rgb_msg, depth_msg, transform, "uav1/gps_origin", "uav1",
-                      rgb_msg.header.frame_id)
-        t1 = time.perf_counter()
-        floor_ops(rgb, bands)
-        t2 = time.perf_counter()
-        node_times.append(t1 - t0)
-        floor_times.append(t2 - t1)
-    node_ms = 1000.0 * float(np.median(node_times))
-    floor_ms = 1000.0 * float(np.median(floor_times))
+    blocks = []  # (node median, floor median) of each block of interleaved frames
+    for _ in range(BLOCKS):
+        node_times, floor_times = [], []
+        for _ in range(FRAMES_PER_BLOCK):
+            t0 = time.perf_counter()
+            process_frame(
+                locator, camera, rgb_msg, depth_msg, transform, "uav1/gps_origin", "uav1", rgb_msg.header.frame_id
+            )
+            t1 = time.perf_counter()
+            floor_ops(rgb, bands)
+            t2 = time.perf_counter()
+            node_times.append(t1 - t0)
+            floor_times.append(t2 - t1)
+        blocks.append((float(np.median(node_times)), float(np.median(floor_times))))
+    # the least disturbed block (the machine is shared): lowest total, both figures from that same block
+    node_s, floor_s = min(blocks, key=sum)
+    node_ms, floor_ms = 1000.0 * node_s, 1000.0 * floor_s
     return {
         "node_ms_per_frame": node_ms,
         "floor_ms_per_frame": floor_ms,

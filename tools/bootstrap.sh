@@ -57,8 +57,18 @@ fi
 [ -n "$ros_setup" ] && { set +u; . "$ros_setup"; set -u; }
 
 # The workspace: this package, plus the wire-identical compat/mrs_msgs only when no real mrs_msgs exists.
+# The package directory links each top-level entry of the repository, not the repository itself: a link to the
+# root would make the workspace contain itself and rosrun would find every executable several times.
 mkdir -p "$ws/src"
-ln -sfn "$repo" "$ws/src/perception_formation"
+pkg_dir="$ws/src/perception_formation"
+[ -L "$pkg_dir" ] && rm -f "$pkg_dir"
+mkdir -p "$pkg_dir"
+for entry in "$repo"/*; do
+  name=$(basename "$entry")
+  case "$name" in output) continue ;; esac
+  ln -sfn "$entry" "$pkg_dir/$name"
+done
+find "$pkg_dir" -maxdepth 1 -xtype l -delete
 if env -u ROS_PACKAGE_PATH ${ros_setup:+ROS_PACKAGE_PATH=/opt/ros/noetic/share} rospack find mrs_msgs >/dev/null 2>&1 \
    && [ ! -L "$ws/src/mrs_msgs" ]; then
   log "real mrs_msgs found: $(rospack find mrs_msgs); compat/mrs_msgs is not built"
@@ -69,7 +79,7 @@ fi
 
 # Rebuild only when something that the build reads changed (Python sources are used in place by devel space).
 stamp_file="$ws/.pf_build_stamp"
-stamp=$(cd "$repo" && { ls scripts msg srv test/integration compat/mrs_msgs/msg compat/mrs_msgs/srv 2>/dev/null;
+stamp=$(cd "$repo" && { ls . scripts msg srv test/integration compat/mrs_msgs/msg compat/mrs_msgs/srv 2>/dev/null;
   cat CMakeLists.txt package.xml setup.py compat/mrs_msgs/CMakeLists.txt compat/mrs_msgs/package.xml msg/* srv/* \
       compat/mrs_msgs/msg/* compat/mrs_msgs/srv/*; echo "$ws"; } | md5sum | cut -d' ' -f1)
 if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && [ -f "$ws/devel/setup.bash" ]; then

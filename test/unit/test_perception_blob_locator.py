@@ -8,12 +8,12 @@ from perception_formation.perception.blob_detector import BlobDetector
 from perception_formation.perception.blob_locator import BlobLocator
 from perception_formation.perception.color_sets import select_color_set
 from perception_formation.perception.projection import CameraIntrinsics, RGBDCamera
-from perception_formation.perception.synthetic_images import PLATE_BGR, grass
+from perception_formation.perception.synthetic_images import R_WORLD_OPTICAL_NADIR, render_nadir
 
 W, H = 640, 480
 FX = FY = 615.0
 CX, CY = 319.5, 239.5
-R_NADIR = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # optical axes in the world frame
+R_NADIR = R_WORLD_OPTICAL_NADIR
 CAMERA_POS = np.array([5.0, 4.0, 5.0])
 PLATE_TOP = 0.15  # 0.3 m cubes centred at z = 0, as the original's worlds
 PLATES = {"red": (5.0, 3.0), "blue": (5.6, 4.4), "purple": (4.2, 4.9)}
@@ -21,19 +21,7 @@ PLATES = {"red": (5.0, 3.0), "blue": (5.6, 4.4), "purple": (4.2, 4.9)}
 
 def render(depth_encoding="16UC1"):
     """BGR image and aligned depth of PLATES seen from CAMERA_POS looking straight down."""
-    img = grass(H, W, seed=5)
-    ground_depth = CAMERA_POS[2]
-    plate_depth = CAMERA_POS[2] - PLATE_TOP
-    depth = np.full((H, W), ground_depth, np.float64)
-    half = 0.15 * FX / plate_depth
-    for name, (x, y) in PLATES.items():
-        p_opt = R_NADIR.T @ (np.array([x, y, PLATE_TOP]) - CAMERA_POS)
-        u, v = FX * p_opt[0] / p_opt[2] + CX, FY * p_opt[1] / p_opt[2] + CY
-        corners = np.array([[u - half, v - half], [u + half, v - half], [u + half, v + half], [u - half, v + half]])
-        cv2.fillPoly(img, [np.round(corners * 16).astype(np.int32)], PLATE_BGR[name], shift=4)
-        mask = np.zeros((H, W), np.uint8)
-        cv2.fillPoly(mask, [np.round(corners * 16).astype(np.int32)], 1, shift=4)
-        depth[mask > 0] = plate_depth
+    img, depth = render_nadir(list(PLATES.items()), CAMERA_POS, FX, FY, CX, CY, W, H, plate_top=PLATE_TOP, seed=5)
     if depth_encoding == "16UC1":
         return img, np.round(depth * 1000).astype(np.uint16)
     return img, depth.astype(np.float32)
@@ -56,8 +44,9 @@ def test_plates_are_located_within_a_centimetre(color_encoding, depth_encoding):
     # sensor noise holes: 0 / NaN in a tenth of the pixels
     holes = np.random.RandomState(2).rand(H, W) < 0.1
     depth[holes] = 0 if depth_encoding == "16UC1" else np.nan
-    detections, blobs = make_locator().process(img, color_encoding, depth, depth_encoding, make_camera(), R_NADIR,
-                                               CAMERA_POS)
+    detections, blobs = make_locator().process(
+        img, color_encoding, depth, depth_encoding, make_camera(), R_NADIR, CAMERA_POS
+    )
     assert len(blobs) == 3
     assert sorted(d.label for d in detections) == ["blue", "purple", "red"]
     for d in detections:

@@ -84,3 +84,13 @@ def test_check_depth_image():
         check_depth_image(np.zeros((2, 2), np.float32), "16UC1")
     with pytest.raises(ValueError, match="non-empty"):
         check_depth_image(np.zeros((0, 0), np.float32), "32FC1")
+
+
+def test_median_of_an_even_count_is_the_mean_of_the_middle_pair():
+    depth = np.zeros((H, W), np.uint16)
+    depth[40:60, 60:100] = 4000
+    depth[60:80, 60:100] = 4003  # 800 + 800 valid pixels
+    contour, bbox = square_contour(60, 40, 100, 80)
+    assert blob_depth(depth, "16UC1", contour, bbox) == pytest.approx(4.0015)
+    depth[79, 99] = 0  # odd count: the middle value
+    assert blob_depth(depth, "16UC1", contour, bbox) == pytest.approx(4.0)

@@ -71,7 +71,7 @@ def distort(xn, yn, d):
     """Plumb-bob model by hand: normalised undistorted -> distorted pixel."""
     k1, k2, p1, p2, k3 = d
     r2 = xn * xn + yn * yn
-    radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 ** 3
+    radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2**3
     xd = xn * radial + 2 * p1 * xn * yn + p2 * (r2 + 2 * xn * xn)
     yd = yn * radial + p1 * (r2 + 2 * yn * yn) + 2 * p2 * xn * yn
     return FX * xd + CX, FY * yd + CY
@@ -179,3 +179,19 @@ def test_split_transform():
     t[0, 0] = float("nan")
     with pytest.raises(ValueError, match="finite"):
         split_transform(t)
+
+
+def test_batched_covariances_equal_the_sensor_model_point_by_point():
+    cam = camera(pixel_sigma=1.5, depth_sigma0=0.01, depth_sigma_k=0.003)
+    rng = np.random.RandomState(4)
+    u, v, depth = rng.uniform(0, W, 20), rng.uniform(0, H, 20), rng.uniform(0.5, 12.0, 20)
+    rot = rot_z(0.7) @ rot_y(-0.3) @ R_NADIR
+    _, covs = cam.locate(u, v, depth, rot, np.zeros(3))
+    for i in range(20):
+        assert covs[i] == pytest.approx(cam.model.covariance_world(u[i], v[i], depth[i], rot), rel=1e-9, abs=1e-15)
+    distorted = camera(D_REALSENSE_LIKE, pixel_sigma=1.5, depth_sigma0=0.01, depth_sigma_k=0.003)
+    _, covs_d = distorted.locate(u, v, depth, rot, np.zeros(3))
+    xn, yn = distorted.intrinsics.normalized(u, v)
+    for i in range(20):  # with distortion the model is evaluated at the undistorted pixel
+        expected = cam.model.covariance_world(FX * xn[i] + CX, FY * yn[i] + CY, depth[i], rot)
+        assert covs_d[i] == pytest.approx(expected, rel=1e-9, abs=1e-15)

@@ -167,7 +167,12 @@ def commands_for_key(key, uav_names, states, own=None):
 
 
 _BOOL_WORDS = {"on": True, "true": True, "1": True, "yes": True, "off": False, "false": False, "0": False, "no": False}
-_MODE_WORDS = {"searching": SEARCHING, "search": SEARCHING, "form_formation": FORM_FORMATION, "formation": FORM_FORMATION}
+_MODE_WORDS = {
+    "searching": SEARCHING,
+    "search": SEARCHING,
+    "form_formation": FORM_FORMATION,
+    "formation": FORM_FORMATION,
+}
 SETTINGS = ("mode", "radius", "center") + FLAGS
 
 

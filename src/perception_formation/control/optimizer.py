@@ -106,8 +106,12 @@ class LegacyV2Optimiser:
         gy += 5 * g * 2 * (y - goal[1]) / 25
         return np.array([gx, gy])
 
-    def step(self, own, obstacles, goal, iterations=25):
-        """One tick from `own`. The original knows two obstacles: further ones are not seen, absent ones add nothing."""
+    def step(self, own, obstacles, goal, iterations=25, record=None):
+        """One tick from `own`. The original knows two obstacles: further ones are not seen, absent ones add nothing.
+
+        With a list as `record`, every iteration appends (cost, cost_prev, g_prev, g_cur, w_before, w_after, branch)
+        with branch per axis "grow", "shrink" or "zero", to trace the original's behaviour.
+        """
         o1, o2 = [obstacles[k] if k < len(obstacles) else None for k in range(2)]
         w = own.astype(float).copy()
         w_prev = own.astype(float).copy()
@@ -118,8 +122,10 @@ class LegacyV2Optimiser:
             c = self.cost(w[0], w[1], w_prev[0], w_prev[1], o1, o2, goal)
             g_cur = self.gradient(w[0], w[1], w_prev[0], w_prev[1], o1, o2, goal)
             delta_prev = self.delta.copy()
+            w_before, g_before, branches = w.copy(), g_prev.copy(), []
             for i in range(2):
                 product = g_prev[i] * g_cur[i]
+                branches.append("grow" if product > 0 else "shrink" if product < 0 else "zero")
                 if product > 0:
                     self.delta[i] = min(delta_prev[i] * self.eta_plus, self.delta_max)
                     w_prev[i] = w[i]
@@ -135,6 +141,8 @@ class LegacyV2Optimiser:
                     w_prev[i] = w[i]
                     w[i] -= _legacy_sign(g_prev[i]) * self.delta[i]
                     g_prev[i] = g_cur[i]
+            if record is not None:
+                record.append((c, cost_prev, g_before, g_cur, w_before, w.copy(), branches))
             cost_prev = c
         return w
 

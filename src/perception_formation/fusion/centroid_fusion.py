@@ -27,8 +27,8 @@ class FusionConfig:
     """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these)."""
 
     def __init__(
-        self, mode=OBJECT_MAP, averaging=INFORMATION, q=0.1, r=5.0, p0=1.0, memory_size=20, neighbour_timeout=2.0,
-        max_extrapolation=1.0, gate_chi2=16.27, confirm_count=10, confirm_hits=5, object_process_noise=1e-4,
+        self, mode=OBJECT_MAP, averaging=INFORMATION, q=1e-3, r=1e-3, p0=1.0, memory_size=20, neighbour_timeout=2.0,
+        max_extrapolation=1.0, gate_chi2=16.27, confirm_count=10, confirm_hits=5, confirm_time=1.0, object_process_noise=1e-4, localisation_noise=0.0625,
         tentative_timeout=2.0, min_radius=4.0, radius_scale=0.5,
     ):
         if mode not in MODES:
@@ -42,7 +42,9 @@ class FusionConfig:
         self.gate_chi2 = gate_chi2
         self.confirm_count = confirm_count
         self.confirm_hits = confirm_hits
+        self.confirm_time = confirm_time
         self.object_process_noise = object_process_noise
+        self.localisation_noise = localisation_noise
         self.tentative_timeout = tentative_timeout
         self.min_radius = min_radius
         self.radius_scale = radius_scale
@@ -68,7 +70,7 @@ class CentroidFusion:
         )
         self.memory = CentroidMemory(config.memory_size)
         self.spreads = collections.deque(maxlen=config.memory_size)
-        self.map = ObjectMap(config.gate_chi2, config.confirm_hits, config.object_process_noise,
+        self.map = ObjectMap(config.gate_chi2, config.confirm_hits, config.confirm_time, config.object_process_noise,
                              config.tentative_timeout)
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.neighbour_objects = {}  # name -> (stamp, [MapObject])
@@ -138,7 +140,7 @@ class CentroidFusion:
             t, objects = self.neighbour_objects[name]
             if objects and abs(now - t) <= self.config.neighbour_timeout:
                 maps.append(objects)
-        return merge_maps(maps, self.config.gate_chi2)
+        return merge_maps(maps, self.config.gate_chi2, self.config.localisation_noise)
 
     def _map_measurement(self, stamp):
         newest = self.last_map_info

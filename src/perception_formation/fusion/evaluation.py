@@ -40,6 +40,15 @@ def visible(i, t):
     return [(c, np.array(o)) for c, o in OBJECTS if np.hypot(o[0] - p[0], o[1] - p[1]) <= FOOTPRINT]
 
 
+ONE_TARGET = ("red", np.array([1.0, 2.0, 0.0]))
+
+
+def one_target_visible(i, t):
+    if i == 0 or (i == 1 and int(t / 5.0) % 2 == 0):
+        return [ONE_TARGET]
+    return []
+
+
 def detectable_centroid(num_drones, duration):
     seen = set()
     for t in np.arange(0.0, duration, 0.5):
@@ -48,14 +57,20 @@ def detectable_centroid(num_drones, duration):
     return np.mean(np.array(sorted(seen)), axis=0)
 
 
-def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false_positive=(30.0, 31.0), config=None):
-    """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m]."""
+def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false_positive=(30.0, 31.0), config=None,
+        localisation_sigma=0.1, scenario="objects"):
+    """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m].
+
+    scenario "objects": the six objects above, each drone sees a changing subset. scenario "one_target": a single
+    object that drone 1 sees well, drone 2 sees with 5x the noise half of the time, the others never (this is where
+    the averaging of the network filter matters)."""
     rng = np.random.RandomState(seed)
+    offsets = [rng.normal(0.0, localisation_sigma, 3) * np.array([1.0, 1.0, 0.5]) for _ in range(num_drones)]
     names = ["uav%d" % (i + 1) for i in range(num_drones)]
     cfg = config if config is not None else FusionConfig()
     cfg.mode, cfg.averaging = mode, averaging
     fusions = [CentroidFusion(n, names, cfg) for n in names]
-    truth = detectable_centroid(num_drones, duration)
+    truth = detectable_centroid(num_drones, duration) if scenario == "objects" else ONE_TARGET[1]
     in_flight = []  # (arrival time, receiver index, SharedEstimate, objects)
     next_frame = [0.01 * i for i in range(num_drones)]
     next_exchange = 0.0
@@ -94,9 +109,10 @@ def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false
         next_frame[i] += CAMERA_DT * (1.0 + 0.1 * rng.uniform(-1.0, 1.0))
         p = drone_position(i, t)
         detections = []
-        for color, o in visible(i, t):
-            cov = detection_covariance(np.linalg.norm(o - p))
-            detections.append((color, rng.multivariate_normal(o, cov), cov))
+        seen = visible(i, t) if scenario == "objects" else one_target_visible(i, t)
+        for color, o in seen:
+            cov = detection_covariance(np.linalg.norm(o - p)) * (25.0 if i == 1 and scenario != "objects" else 1.0)
+            detections.append((color, rng.multivariate_normal(o, cov) + offsets[i], cov))
         if i == 0 and false_positive[0] <= t < false_positive[1] and rng.uniform() < 0.7:
             cov = detection_covariance(0.3)
             detections.append(("red", p - np.array([0.2, 0.0, 0.3]) + rng.normal(0.0, 0.02, 3), cov))
@@ -109,20 +125,25 @@ def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false
     }
 
 
-def table(seeds=(1, 2, 3), config_factory=FusionConfig):
+def table(scenario, seeds=(1, 2, 3), duration=60.0, config_factory=FusionConfig):
     rows = []
-    for mode in MODES:
+    modes = MODES if scenario == "objects" else (CENTROID_MEMORY,)
+    for mode in modes:
         for averaging in AVERAGINGS:
-            runs = [run(mode, averaging, seed=s, config=config_factory()) for s in seeds]
+            runs = [run(mode, averaging, seed=s, duration=duration, config=config_factory(), scenario=scenario)
+                    for s in seeds]
             rows.append((mode, averaging, {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}))
     return rows
 
 
 def main():
-    print("%-16s %-12s %10s %13s %8s %13s" % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees", "disagreement"))
-    for mode, averaging, m in table():
-        print("%-16s %-12s %10.3f %13.3f %8.2f %13.3f" % (
-            mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"]))
+    for scenario in ("one_target", "objects"):
+        print("scenario %s (defaults of FusionConfig, 3 seeds x 60 s)" % scenario)
+        print("%-16s %-12s %10s %13s %8s %13s" % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees",
+                                                 "disagreement"))
+        for mode, averaging, m in table(scenario):
+            print("%-16s %-12s %10.4f %13.4f %8.3f %13.4f" % (
+                mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"]))
 
 
 if __name__ == "__main__":

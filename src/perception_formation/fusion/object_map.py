@@ -14,28 +14,33 @@ from perception_formation.fusion.kalman import symmetrise
 
 
 class MapObject:
-    __slots__ = ("id", "color", "position", "covariance", "hits", "confirmed", "last_seen")
+    __slots__ = ("id", "color", "position", "covariance", "hits", "confirmed", "first_seen", "last_seen")
 
-    def __init__(self, id, color, position, covariance, hits=1, confirmed=False, last_seen=0.0):
+    def __init__(self, id, color, position, covariance, hits=1, confirmed=False, first_seen=0.0, last_seen=0.0):
         self.id = int(id)
         self.color = str(color)
         self.position = np.array(position, dtype=float).reshape(3)
         self.covariance = np.array(covariance, dtype=float).reshape(3, 3)
         self.hits = int(hits)
         self.confirmed = bool(confirmed)
+        self.first_seen = float(first_seen)
         self.last_seen = float(last_seen)
 
 
 class ObjectMap:
-    """gate_chi2: association gate; confirm_hits: detections before an object counts; process_noise [m^2/s]:
-    how fast a static object's estimate may drift; tentative_timeout [s]: unconfirmed objects not seen again for
-    this long are dropped."""
+    """gate_chi2: association gate; an object counts (is confirmed) after confirm_hits associated detections spread
+    over at least confirm_time [s] (a false positive that moves with the drone, thesis Fig. 5.14, leaves the gate of
+    a static object before that); process_noise [m^2/s]: how fast a static object's estimate may drift;
+    tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped."""
 
-    def __init__(self, gate_chi2, confirm_hits, process_noise, tentative_timeout):
-        if not (gate_chi2 > 0.0 and confirm_hits >= 1 and process_noise >= 0.0 and tentative_timeout > 0.0):
-            raise ValueError("gate_chi2 > 0, confirm_hits >= 1, process_noise >= 0, tentative_timeout > 0 required")
+    def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout):
+        if not (gate_chi2 > 0.0 and confirm_hits >= 1 and confirm_time >= 0.0 and process_noise >= 0.0
+                and tentative_timeout > 0.0):
+            raise ValueError("gate_chi2 > 0, confirm_hits >= 1, confirm_time >= 0, process_noise >= 0 and "
+                             "tentative_timeout > 0 required")
         self.gate_chi2 = float(gate_chi2)
         self.confirm_hits = int(confirm_hits)
+        self.confirm_time = float(confirm_time)
         self.process_noise = float(process_noise)
         self.tentative_timeout = float(tentative_timeout)
         self.clear()
@@ -62,9 +67,9 @@ class ObjectMap:
                 if o.color == color:
                     d2 = mahalanobis_squared(z - o.position, o.covariance + r)
                     if d2 <= self.gate_chi2:
-                        pairs.append((d2, d, k))
+                        pairs.append((not o.confirmed, d2, d, k))
         used_d, used_k = set(), set()
-        for _, d, k in sorted(pairs):
+        for _, _, d, k in sorted(pairs):  # confirmed objects first, so a stray new track cannot steal detections
             if d in used_d or k in used_k:
                 continue
             used_d.add(d)
@@ -72,7 +77,8 @@ class ObjectMap:
             self._fuse(self.objects[k], detections[d][1], detections[d][2], stamp)
         for d, (color, z, r) in enumerate(detections):
             if d not in used_d:
-                self.objects.append(MapObject(self._next_id, color, z, r, 1, self.confirm_hits <= 1, stamp))
+                confirmed = self.confirm_hits <= 1 and self.confirm_time == 0.0
+                self.objects.append(MapObject(self._next_id, color, z, r, 1, confirmed, stamp, stamp))
                 self._next_id += 1
         self.objects = [o for o in self.objects if o.confirmed or stamp - o.last_seen <= self.tentative_timeout]
 
@@ -83,27 +89,32 @@ class ObjectMap:
         obj.position = obj.position + gain.dot(z - obj.position)
         obj.covariance = symmetrise(ikh.dot(p).dot(ikh.T) + gain.dot(r).dot(gain.T))
         obj.hits += 1
-        obj.confirmed = obj.confirmed or obj.hits >= self.confirm_hits
         obj.last_seen = max(obj.last_seen, stamp)
+        obj.confirmed = obj.confirmed or (
+            obj.hits >= self.confirm_hits and obj.last_seen - obj.first_seen >= self.confirm_time)
 
 
-def merge_maps(maps, gate_chi2):
+def merge_maps(maps, gate_chi2, localisation_noise):
     """Merge the confirmed objects of independent maps (one list per drone) into one list of MapObject.
 
     Objects of the same colour within the gate are fused by adding information; two objects of the same map are
-    never merged with each other (a drone's own map already separates them)."""
+    never merged with each other (a drone's own map already separates them). localisation_noise [m^2] is added to
+    every object's covariance first: each drone's map is offset by that drone's own localisation error, which the
+    per-object covariance (camera noise only) does not contain."""
+    extra = float(localisation_noise) * np.eye(3)
     clusters = []  # each: [members (source, obj), info matrix, info vector]
     for source, objects in enumerate(maps):
         for obj in sorted(objects, key=lambda o: np.trace(o.covariance)):
+            obj_cov = obj.covariance + extra
             best, best_d2 = None, gate_chi2
             for cluster in clusters:
                 if cluster["color"] != obj.color or source in cluster["sources"]:
                     continue
                 cov = np.linalg.inv(cluster["info"])
-                d2 = mahalanobis_squared(obj.position - cov.dot(cluster["vector"]), cov + obj.covariance)
+                d2 = mahalanobis_squared(obj.position - cov.dot(cluster["vector"]), cov + obj_cov)
                 if d2 <= best_d2:
                     best, best_d2 = cluster, d2
-            info = np.linalg.inv(obj.covariance)
+            info = np.linalg.inv(obj_cov)
             if best is None:
                 clusters.append({"color": obj.color, "sources": {source}, "info": info,
                                  "vector": info.dot(obj.position), "hits": obj.hits})

@@ -95,8 +95,9 @@ def process_frame(locator, camera, rgb_msg, depth_msg, transform, world_frame, u
     translation = np.array([t.x, t.y, t.z])
     if not np.all(np.isfinite(translation)):
         raise ValueError("non-finite camera translation %r" % (translation.tolist(),))
-    detections, blobs = locator.process(color, rgb_msg.encoding, depth, depth_msg.encoding, camera, rotation,
-                                        translation)
+    detections, blobs = locator.process(
+        color, rgb_msg.encoding, depth, depth_msg.encoding, camera, rotation, translation
+    )
     msg = build_detection_array(rgb_msg.header, world_frame, uav_name, camera_frame, translation, detections)
     return msg, color, blobs
 
@@ -109,8 +110,13 @@ class BlobDet(Component):
     def initialize(self):
         default_uav = self.namespace.strip("/").split("/")[0]
         self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        profile = self.param("mrs_profile", "1.0", kind=str, check=lambda p: p in WORLD_FRAMES,
-                             why="one of %s" % ", ".join(sorted(WORLD_FRAMES)))
+        profile = self.param(
+            "mrs_profile",
+            "1.0",
+            kind=str,
+            check=lambda p: p in WORLD_FRAMES,
+            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
+        )
         self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[profile])
 
         color_set = self.param("color_set", "ground", kind=str)
@@ -122,32 +128,61 @@ class BlobDet(Component):
         except ValueError as err:
             raise ParamError("parameter %s = %r is refused: %s" % (self.private("color_set"), color_set, err))
         min_blob_area = self.param("min_blob_area", 200.0, kind=float, check=lambda a: a >= 0, why="[px^2] >= 0")
-        morphology = self.param("morphology", 0, kind=int, check=lambda k: k >= 0,
-                                why="0 (off, as the original) or the open/close kernel size [px]")
-        retrieval = self.param("contour_retrieval", "tree", kind=str, check=lambda r: r in RETRIEVAL_MODES,
-                               why="tree (original: holes are blobs too) or external")
-        min_depth_fraction = self.param("min_depth_fraction", 0.3, kind=float, check=lambda f: 0 < f <= 1,
-                                        why="fraction of a blob's pixels that need a valid depth, in (0, 1]")
+        morphology = self.param(
+            "morphology",
+            0,
+            kind=int,
+            check=lambda k: k >= 0,
+            why="0 (off, as the original) or the open/close kernel size [px]",
+        )
+        retrieval = self.param(
+            "contour_retrieval",
+            "tree",
+            kind=str,
+            check=lambda r: r in RETRIEVAL_MODES,
+            why="tree (original: holes are blobs too) or external",
+        )
+        min_depth_fraction = self.param(
+            "min_depth_fraction",
+            0.3,
+            kind=float,
+            check=lambda f: 0 < f <= 1,
+            why="fraction of a blob's pixels that need a valid depth, in (0, 1]",
+        )
         self.sync_slop = self.param("sync_slop", 0.05, kind=float, check=lambda s: s > 0, why="[s] > 0")
-        self.skip_first_frames = self.param("skip_first_frames", 10, kind=int, check=lambda n: n >= 0,
-                                            why="number of frames ignored at start (exposure settling), >= 0")
+        self.skip_first_frames = self.param(
+            "skip_first_frames",
+            10,
+            kind=int,
+            check=lambda n: n >= 0,
+            why="number of frames ignored at start (exposure settling), >= 0",
+        )
         self.tf_timeout = self.param("tf_timeout", 0.05, kind=float, check=lambda t: t >= 0, why="[s] >= 0")
         noise = {
             "pixel_sigma": self.param("pixel_sigma", 1.0, kind=float, check=lambda s: s > 0, why="[px] > 0"),
             "depth_sigma0": self.param("depth_sigma0", 0.005, kind=float, check=lambda s: s >= 0, why="[m] >= 0"),
-            "depth_sigma_k": self.param("depth_sigma_k", 0.002, kind=float, check=lambda s: s >= 0,
-                                        why="[1/m] >= 0 (depth sigma = sigma0 + k d^2)"),
+            "depth_sigma_k": self.param(
+                "depth_sigma_k",
+                0.002,
+                kind=float,
+                check=lambda s: s >= 0,
+                why="[1/m] >= 0 (depth sigma = sigma0 + k d^2)",
+            ),
             "min_depth": self.param("min_depth", 0.2, kind=float, check=lambda d: d >= 0, why="[m] >= 0"),
         }
-        noise["max_depth"] = self.param("max_depth", 15.0, kind=float, check=lambda d: d > noise["min_depth"],
-                                        why="[m] > min_depth")
+        noise["max_depth"] = self.param(
+            "max_depth", 15.0, kind=float, check=lambda d: d > noise["min_depth"], why="[m] > min_depth"
+        )
         self.noise = noise
-        self.image_topic = self.relative(self.param("camera/image_topic", "rgbd_down/color/image_raw", kind=str,
-                                                    check=bool))
-        self.depth_topic = self.relative(self.param("camera/depth_topic", "rgbd_down/aligned_depth_to_color/image_raw",
-                                                    kind=str, check=bool))
-        self.info_topic = self.relative(self.param("camera/info_topic", "rgbd_down/color/camera_info", kind=str,
-                                                   check=bool))
+        self.image_topic = self.relative(
+            self.param("camera/image_topic", "rgbd_down/color/image_raw", kind=str, check=bool)
+        )
+        self.depth_topic = self.relative(
+            self.param("camera/depth_topic", "rgbd_down/aligned_depth_to_color/image_raw", kind=str, check=bool)
+        )
+        self.info_topic = self.relative(
+            self.param("camera/info_topic", "rgbd_down/color/camera_info", kind=str, check=bool)
+        )
 
         detector = BlobDetector(selected, min_area=min_blob_area, morphology=morphology, retrieval=retrieval)
         self.locator = BlobLocator(detector, min_valid_fraction=min_depth_fraction)
@@ -165,8 +200,14 @@ class BlobDet(Component):
         self.sub_depth = message_filters.Subscriber(self.depth_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sync = message_filters.ApproximateTimeSynchronizer([self.sub_image, self.sub_depth], 10, self.sync_slop)
         self.sync.registerCallback(self.on_rgbd)
-        rospy.loginfo("[%s] colours %s (set %s), world frame %s, camera %s", self.name,
-                      ", ".join(c.name for c in selected), color_set, self.world_frame, self.image_topic)
+        rospy.loginfo(
+            "[%s] colours %s (set %s), world frame %s, camera %s",
+            self.name,
+            ", ".join(c.name for c in selected),
+            color_set,
+            self.world_frame,
+            self.image_topic,
+        )
         self.is_initialized = True
 
     def shutdown(self):
@@ -185,11 +226,13 @@ class BlobDet(Component):
                 self.camera_frame = msg.header.frame_id
                 return
         try:
-            camera = RGBDCamera(CameraIntrinsics(msg.K, msg.D, msg.width, msg.height, msg.distortion_model),
-                                **self.noise)
+            camera = RGBDCamera(
+                CameraIntrinsics(msg.K, msg.D, msg.width, msg.height, msg.distortion_model), **self.noise
+            )
         except ValueError as err:
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] ignoring camera_info on %s: %s" % (self.name, self.info_topic,
-                                                                                           err))
+            rospy.logwarn_throttle(
+                _WARN_PERIOD, "[%s] ignoring camera_info on %s: %s" % (self.name, self.info_topic, err)
+            )
             return
         with self.lock:
             self.camera, self._camera_key, self.camera_frame = camera, key, msg.header.frame_id
@@ -204,8 +247,9 @@ class BlobDet(Component):
         if warming_up:
             return
         if camera is None:
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] no valid camera_info on %s yet: no detections" % (
-                self.name, self.info_topic))
+            rospy.logwarn_throttle(
+                _WARN_PERIOD, "[%s] no valid camera_info on %s yet: no detections" % (self.name, self.info_topic)
+            )
             return
         camera_frame = rgb_msg.header.frame_id or info_frame
         stamp = rgb_msg.header.stamp
@@ -213,15 +257,20 @@ class BlobDet(Component):
             rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: image without frame_id or stamp" % self.name)
             return
         try:
-            tf = self.tf_buffer.lookup_transform(self.world_frame, camera_frame, stamp,
-                                                 rospy.Duration(self.tf_timeout)).transform
+            tf = self.tf_buffer.lookup_transform(
+                self.world_frame, camera_frame, stamp, rospy.Duration(self.tf_timeout)
+            ).transform
         except tf2_ros.TransformException as err:  # lookup, connectivity, extrapolation, timeout
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] no transform %s <- %s at the image time: no detections (%s)"
-                                   % (self.name, self.world_frame, camera_frame, err))
+            rospy.logwarn_throttle(
+                _WARN_PERIOD,
+                "[%s] no transform %s <- %s at the image time: no detections (%s)"
+                % (self.name, self.world_frame, camera_frame, err),
+            )
             return
         try:
-            msg, color, blobs = process_frame(self.locator, camera, rgb_msg, depth_msg, tf, self.world_frame,
-                                              self.uav_name, camera_frame)
+            msg, color, blobs = process_frame(
+                self.locator, camera, rgb_msg, depth_msg, tf, self.world_frame, self.uav_name, camera_frame
+            )
         except ValueError as err:
             rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: %s" % (self.name, err))
             return

@@ -164,6 +164,7 @@ class StubSim(Component):
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
         self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)
         self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._publish_world()
         self._services = []
@@ -171,7 +172,6 @@ class StubSim(Component):
         for name in uav_names:
             self._advertise(name)
         self.wall_base = None  # set when the loop starts
-        self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self._running = True
         self._thread = threading.Thread(target=self._loop, name="stub_sim_loop", daemon=True)
         self.is_initialized = True

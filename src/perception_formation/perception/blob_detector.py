@@ -95,7 +95,9 @@ class BlobDetector:
                 continue
             simplified = cv2.approxPolyDP(contour, self.approx_epsilon, True)
             (u, v), radius = cv2.minEnclosingCircle(simplified)
-            blobs.append(Blob(label, float(u), float(v), float(radius), float(area), contour, cv2.boundingRect(contour)))
+            blobs.append(
+                Blob(label, float(u), float(v), float(radius), float(area), contour, cv2.boundingRect(contour))
+            )
         return blobs
 
     def detect(self, image, encoding):

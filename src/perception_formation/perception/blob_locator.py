@@ -31,24 +31,32 @@ class BlobLocator:
         """
         check_depth_image(depth, depth_encoding)
         if color.shape[:2] != depth.shape:
-            raise ValueError("colour %dx%d and depth %dx%d sizes differ" % (color.shape[1], color.shape[0],
-                                                                           depth.shape[1], depth.shape[0]))
+            raise ValueError(
+                "colour %dx%d and depth %dx%d sizes differ"
+                % (color.shape[1], color.shape[0], depth.shape[1], depth.shape[0])
+            )
         intr = camera.intrinsics
         if (intr.width, intr.height) != (color.shape[1], color.shape[0]):
-            raise ValueError("camera_info is for %dx%d, image is %dx%d" % (intr.width, intr.height, color.shape[1],
-                                                                          color.shape[0]))
+            raise ValueError(
+                "camera_info is for %dx%d, image is %dx%d" % (intr.width, intr.height, color.shape[1], color.shape[0])
+            )
         blobs = self.detector.detect(color, color_encoding)
         kept, depths = [], []
         for blob in blobs:
-            d = blob_depth(depth, depth_encoding, blob.contour, blob.bbox, self.min_valid_fraction,
-                           camera.model.min_depth, camera.model.max_depth)
+            d = blob_depth(
+                depth,
+                depth_encoding,
+                blob.contour,
+                blob.bbox,
+                self.min_valid_fraction,
+                camera.model.min_depth,
+                camera.model.max_depth,
+            )
             if d is not None:
                 kept.append(blob)
                 depths.append(d)
         if not kept:
             return [], blobs
         points, covs = camera.locate([b.u for b in kept], [b.v for b in kept], depths, rotation, translation)
-        detections = [
-            Detection(b.label, points[i], covs[i], b.area, b.u, b.v, depths[i]) for i, b in enumerate(kept)
-        ]
+        detections = [Detection(b.label, points[i], covs[i], b.area, b.u, b.v, depths[i]) for i, b in enumerate(kept)]
         return detections, blobs

@@ -41,8 +41,23 @@ def blob_depth(depth, encoding, contour, bbox, min_valid_fraction=0.3, min_depth
     values = depth[y0:y1, x0:x1][inside.view(bool)]
     if values.size == 0:
         return None
-    metres = values.astype(np.float64) * DEPTH_SCALE[encoding]
-    valid = metres[np.isfinite(metres) & (metres > 0) & (metres >= min_depth) & (metres <= max_depth)]
+    scale = DEPTH_SCALE[encoding]
+    if encoding == "16UC1":  # compare in raw millimetres: no conversion of every pixel
+        lo = max(1, int(np.ceil(min_depth / scale)))
+        hi = int(np.floor(max_depth / scale)) if np.isfinite(max_depth) else np.iinfo(np.uint16).max
+        valid = values[(values >= lo) & (values <= hi)]
+    else:  # NaN fails every comparison; inf fails the finiteness test
+        valid = values[(values > 0) & (values >= min_depth) & (values <= max_depth) & np.isfinite(values)]
     if valid.size == 0 or valid.size < min_valid_fraction * values.size:
         return None
-    return float(np.median(valid))
+    return _median(valid) * scale
+
+
+def _median(values):
+    """Median of a non-empty 1-D array (np.median without its NaN handling and overheads)."""
+    n = values.size
+    half = n // 2
+    if n % 2:
+        return float(np.partition(values, half)[half])
+    part = np.partition(values, [half - 1, half])
+    return 0.5 * (float(part[half - 1]) + float(part[half]))

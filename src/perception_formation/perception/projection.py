@@ -27,11 +27,13 @@ def quaternion_to_rotation(x, y, z, w):
     if abs(norm - 1.0) > 1e-3:
         raise ValueError("quaternion %r is not a unit quaternion (norm %.6f)" % (q.tolist(), norm))
     x, y, z, w = q / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def split_transform(transform):
@@ -63,7 +65,8 @@ class CameraIntrinsics:
         self.has_distortion = bool(np.any(d != 0.0))
         if self.has_distortion and distortion_model not in DISTORTION_MODELS:
             raise ValueError(
-                "distortion model %r is not supported (supported: %s)" % (distortion_model, ", ".join(DISTORTION_MODELS))
+                "distortion model %r is not supported (supported: %s)"
+                % (distortion_model, ", ".join(DISTORTION_MODELS))
             )
         self.fx, self.fy, self.cx, self.cy = float(fx), float(fy), float(cx), float(cy)
         self.width, self.height = int(width), int(height)
@@ -85,12 +88,21 @@ class CameraIntrinsics:
 class RGBDCamera:
     """An RGB-D camera: intrinsics plus the shared noise model, locating pixels with depth in the world frame."""
 
-    def __init__(self, intrinsics, pixel_sigma=1.0, depth_sigma0=0.005, depth_sigma_k=0.002, min_depth=0.2,
-                 max_depth=15.0):
+    def __init__(
+        self, intrinsics, pixel_sigma=1.0, depth_sigma0=0.005, depth_sigma_k=0.002, min_depth=0.2, max_depth=15.0
+    ):
         self.intrinsics = intrinsics
         self.model = RGBDSensorModel(
-            intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy, intrinsics.width, intrinsics.height,
-            pixel_sigma=pixel_sigma, depth_sigma0=depth_sigma0, depth_sigma_k=depth_sigma_k, min_depth=min_depth,
+            intrinsics.fx,
+            intrinsics.fy,
+            intrinsics.cx,
+            intrinsics.cy,
+            intrinsics.width,
+            intrinsics.height,
+            pixel_sigma=pixel_sigma,
+            depth_sigma0=depth_sigma0,
+            depth_sigma_k=depth_sigma_k,
+            min_depth=min_depth,
             max_depth=max_depth,
         )
 
@@ -107,10 +119,25 @@ class RGBDCamera:
         xn, yn = self.intrinsics.normalized(u, v)
         p_opt = np.stack([xn * depth, yn * depth, depth], axis=-1)
         points = p_opt @ rot.T + trans
-        fx, fy, cx, cy = self.intrinsics.fx, self.intrinsics.fy, self.intrinsics.cx, self.intrinsics.cy
-        covs = np.empty((depth.size, 3, 3))
-        for i in range(depth.size):
-            # the noise model is pinhole: evaluate it at the undistorted pixel
-            covs[i] = self.model.covariance_world(fx * xn[i] + cx, fy * yn[i] + cy, depth[i], rot)
-        return points, covs
+        return points, self.covariances_world(xn, yn, depth, rot)
 
+    def covariances_world(self, xn, yn, depth, rotation):
+        """N x 3 x 3 world covariances of undistorted normalised pixels (xn, yn) at `depth` [m].
+
+        The sensor model's first-order propagation (RGBDSensorModel.covariance_world at the undistorted pixel
+        u = fx xn + cx, v = fy yn + cy), evaluated for all detections at once: J = [[d/fx, 0, xn], [0, d/fy, yn],
+        [0, 0, 1]], C = J diag(sp^2, sp^2, sd(d)^2) J^T, then R C R^T. A unit test checks it against the model.
+        """
+        m = self.model
+        depth = np.asarray(depth, dtype=float)
+        n = depth.size
+        jac = np.zeros((n, 3, 3))
+        jac[:, 0, 0] = depth / m.fx
+        jac[:, 1, 1] = depth / m.fy
+        jac[:, 0, 2] = xn
+        jac[:, 1, 2] = yn
+        jac[:, 2, 2] = 1.0
+        noise = np.array([m.pixel_sigma**2, m.pixel_sigma**2, 0.0]) * np.ones((n, 1))
+        noise[:, 2] = m.depth_sigma(depth) ** 2
+        full = rotation @ jac  # R J
+        return np.einsum("nij,nj,nkj->nik", full, noise, full)

@@ -49,3 +49,33 @@ def draw_square(image, centre, half_size, bgr, hole_half_size=0, background=None
         x0, x1 = max(0, u - hole_half_size), u + hole_half_size + 1
         image[y0:y1, x0:x1] = 0 if background is None else background[y0:y1, x0:x1]
     return image
+
+
+#: optical axes (columns) in the world frame of a camera looking straight down from a drone heading along +x:
+#: optical z = world -z, image right (optical x) = world -y, image down (optical y) = world -x
+R_WORLD_OPTICAL_NADIR = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def render_nadir(plates, camera_position, fx, fy, cx, cy, width, height, plate_top=0.15, plate_size=0.3, seed=0):
+    """(BGR image, depth [m] float64) of square plates seen by a camera looking straight down (R_WORLD_OPTICAL_NADIR).
+
+    `plates` is a list of (colour name of PLATE_BGR, (x, y)) with plate tops at height `plate_top` [m]; the
+    ground is the plane z = 0. Corners are drawn with sub-pixel precision.
+    """
+    img = grass(height, width, seed=seed)
+    cam = np.asarray(camera_position, dtype=float)
+    depth = np.full((height, width), cam[2], np.float64)
+    plate_depth = cam[2] - plate_top
+    half_u, half_v = 0.5 * plate_size * fx / plate_depth, 0.5 * plate_size * fy / plate_depth
+    for name, (x, y) in plates:
+        p_opt = R_WORLD_OPTICAL_NADIR.T @ (np.array([x, y, plate_top]) - cam)
+        u, v = fx * p_opt[0] / p_opt[2] + cx, fy * p_opt[1] / p_opt[2] + cy
+        corners = np.array(
+            [[u - half_u, v - half_v], [u + half_u, v - half_v], [u + half_u, v + half_v], [u - half_u, v + half_v]]
+        )
+        poly = [np.round(corners * 16).astype(np.int32)]
+        cv2.fillPoly(img, poly, PLATE_BGR[name], shift=4)
+        mask = np.zeros((height, width), np.uint8)
+        cv2.fillPoly(mask, poly, 1, shift=4)
+        depth[mask > 0] = plate_depth
+    return img, depth

@@ -79,12 +79,16 @@ def _approach_speed(distance, speed, acc):
 
 def rotation_from_tilt(thrust_dir, heading):
     """Body rotation (3x3, body to world) with z along the thrust and heading = atan2 of body x's XY projection."""
-    z_b = thrust_dir / np.linalg.norm(thrust_dir)
-    x_c = np.array([math.cos(heading), math.sin(heading), 0.0])
-    y_b = np.cross(z_b, x_c)
-    y_b /= np.linalg.norm(y_b)
-    x_b = np.cross(y_b, z_b)
-    return np.stack([x_b, y_b, z_b], axis=1)
+    tx, ty, tz = (float(v) for v in thrust_dir)
+    n = math.sqrt(tx * tx + ty * ty + tz * tz)
+    zx, zy, zz = tx / n, ty / n, tz / n
+    cx, cy = math.cos(heading), math.sin(heading)
+    # y_b = z_b x x_c (x_c = (cx, cy, 0)), normalised; x_b = y_b x z_b
+    yx, yy, yz = -zz * cy, zz * cx, zx * cy - zy * cx
+    n = math.sqrt(yx * yx + yy * yy + yz * yz)
+    yx, yy, yz = yx / n, yy / n, yz / n
+    xx, xy, xz = yy * zz - yz * zy, yz * zx - yx * zz, yx * zy - yy * zx
+    return np.array([[xx, yx, zx], [xy, yy, zy], [xz, yz, zz]])
 
 
 class Multirotor:

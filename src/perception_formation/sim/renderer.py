@@ -10,6 +10,7 @@ The grass is kept dark and green (V <= GRASS_MAX_VALUE, hue about 35-60 on the O
 pixel can pass any of the blob detector's HSV ranges (they all need V >= 177).
 """
 
+import functools
 import math
 
 import cv2
@@ -31,8 +32,12 @@ NOISE_BANK_SIZE = 8
 R_FCU_OPTICAL_DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 
 
+@functools.lru_cache(maxsize=4)
 def make_grass_texture(seed, size=TEXTURE_SIZE):
-    """A seamless (periodic) grass texture, RGB uint8, dark green with patches and blade-scale detail."""
+    """A seamless (periodic) grass texture, RGB uint8, dark green with patches and blade-scale detail.
+
+    Cached per seed (the renderer only reads it): building it costs about half a second.
+    """
     rng = np.random.default_rng(seed)
     freq_y = np.fft.fftfreq(size)[:, None]
     freq_x = np.fft.fftfreq(size)[None, :]
@@ -51,6 +56,19 @@ def make_grass_texture(seed, size=TEXTURE_SIZE):
     sat = np.clip(150.0 + 25.0 * patches - 15.0 * dry, 90.0, 220.0)
     hsv = np.stack([hue, sat, value], axis=2).astype(np.uint8)
     return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
+
+
+def _inverse3(m):
+    """Inverse of a 3x3 matrix by its adjugate (np.linalg.inv costs far more on tiny matrices)."""
+    a, b, c = m[0]
+    d, e, f = m[1]
+    g, h, i = m[2]
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * co_a + b * co_b + c * co_c
+    adj = np.array([[co_a, c * h - b * i, b * f - c * e],
+                    [co_b, a * i - c * g, c * d - a * f],
+                    [co_c, b * g - a * h, a * e - b * d]])
+    return adj / det
 
 
 class Face:
@@ -122,9 +140,11 @@ class RGBDRenderer:
         self.xn = ((np.arange(self.width, dtype=np.float32) - sensor.cx) / sensor.fx)[None, :]
         self.yn = ((np.arange(self.height, dtype=np.float32) - sensor.cy) / sensor.fy)[:, None]
         shape = (self.height, self.width)
-        self.image_noise = [
-            np.round(self.rng.standard_normal(shape + (3,)) * image_sigma).astype(np.int16) if image_sigma > 0
-            else None for _ in range(NOISE_BANK_SIZE)]
+        # image noise as two saturating uint8 images (add the positive part, subtract the negative part)
+        self.image_noise = []
+        for _ in range(NOISE_BANK_SIZE if image_sigma > 0 else 0):
+            n = np.clip(np.round(self.rng.standard_normal(shape + (3,)) * image_sigma), -255, 255)
+            self.image_noise.append((np.maximum(n, 0).astype(np.uint8), np.maximum(-n, 0).astype(np.uint8)))
         self.depth_noise = [self.rng.standard_normal(shape).astype(np.float32) for _ in range(NOISE_BANK_SIZE)]
         self.present = [np.where(self.rng.random(shape) < missing_depth_fraction, 0, 255).astype(np.uint8)
                         for _ in range(NOISE_BANK_SIZE)]
@@ -147,8 +167,10 @@ class RGBDRenderer:
         k = int(self.rng.integers(NOISE_BANK_SIZE))
         valid = cv2.inRange(depth_m, self.sensor.min_depth, self.sensor.max_depth)
         if noise:
-            if self.image_noise[k] is not None:
-                rgb = cv2.add(rgb, self.image_noise[k], dtype=cv2.CV_8U)
+            if self.image_noise:
+                plus, minus = self.image_noise[k]
+                cv2.add(rgb, plus, dst=rgb)
+                cv2.subtract(rgb, minus, dst=rgb)
             # depth noise sigma0 + k d^2, computed in place: depth_m += (s0 + k d^2) * n
             noisy = np.multiply(depth_m, depth_m, out=self._scratch)
             noisy *= np.float32(self.depth_sigma_k)
@@ -185,7 +207,7 @@ class RGBDRenderer:
         res = TEXTURE_RESOLUTION
         # texel (i, j) -> world (i*res, j*res, 0) -> camera -> pixel: H = K [r1 r2 t] A
         m = np.column_stack([r_cw[:, 0] * res, r_cw[:, 1] * res, t_cw])
-        h_tex_img = np.linalg.inv(self.k @ m)
+        h_tex_img = _inverse3(self.k @ m)
         rgb = cv2.warpPerspective(self.texture, h_tex_img, (self.width, self.height),
                                   flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_WRAP)
         # ray of pixel in optical frame (xn, yn, 1) at depth z reaches world z = pz + z * (R_wc row 2 . ray)

@@ -56,15 +56,6 @@ class Track:
         out[ok] = self.p[idx[ok]]
         return out
 
-    def window(self, start=None, end=None):
-        """The samples with start <= t <= end (None = open)."""
-        mask = np.ones(len(self.t), dtype=bool)
-        if start is not None:
-            mask &= self.t >= start
-        if end is not None:
-            mask &= self.t <= end
-        return Track(self.t[mask], self.p[mask])
-
 
 def time_grid(tracks, start=None, end=None, step=GRID_STEP_S):
     """A regular grid over the span all tracks cover together (intersection), clipped to [start, end]."""
@@ -137,15 +128,6 @@ def rms_in_window(grid, errors, start, end):
     values = np.concatenate([np.asarray(errors[name])[mask] for name in sorted(errors)])
     values = values[np.isfinite(values)]
     return float(math.sqrt(np.mean(values**2))) if len(values) else None
-
-
-def max_in_window(grid, series, start, end):
-    """Largest finite value of a series in [start, end]; None without samples."""
-    if start is None or end is None:
-        return None
-    values = np.asarray(series)[(grid >= start) & (grid <= end)]
-    values = values[np.isfinite(values)]
-    return float(values.max()) if len(values) else None
 
 
 def first_detection_time(times, counts, t_reference):
@@ -224,14 +206,3 @@ def series_summary(t, values):
         "max": float(values.max()),
         "mean": float(values.mean()),
     }
-
-
-def count_within(t, start, end):
-    """How many times lie in [start, end] (None = open)."""
-    t = np.asarray(t, dtype=float)
-    mask = np.ones(len(t), dtype=bool)
-    if start is not None:
-        mask &= t >= start
-    if end is not None:
-        mask &= t <= end
-    return int(np.count_nonzero(mask))

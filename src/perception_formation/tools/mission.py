@@ -559,8 +559,11 @@ def main(argv=None):
     if not args.no_report:
         from perception_formation.tools import report
 
-        report.generate(os.path.join(out_dir, "mission.bag"), out_dir)
-        print("[mission] report: %s" % os.path.join(out_dir, "report.md"), flush=True)
+        if report.main([os.path.join(out_dir, "mission.bag"), out_dir]) == 0:
+            print("[mission] report: %s" % os.path.join(out_dir, "report.md"), flush=True)
+        else:
+            print("[mission] no report could be made from %s" % os.path.join(out_dir, "mission.bag"), flush=True)
+            success = False
     return 0 if success else 1
 
 

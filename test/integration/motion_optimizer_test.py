@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""Three drones of the stub simulator take off, get a scripted SensFuse goal, are switched to form formation and
+motion on, and must settle on a regular triangle of the goal's radius around it, never closer than the safety
+distance. Also checks the command services answer with the resulting state."""
+
+import itertools
+import math
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from nav_msgs.msg import Odometry
+from std_srvs.srv import Trigger
+
+from perception_formation.msg import FormationClaim, FormationGoal, MotionState
+from perception_formation.srv import SetFlag, SetFlagRequest, SetMode, SetModeRequest
+
+UAVS = ["uav1", "uav2", "uav3"]
+CENTROID = (5.0, 5.0)
+RADIUS = 4.0
+SAFETY_DISTANCE = 1.5
+HEIGHT = 5.0
+
+
+class MotionOptimizerTest(unittest.TestCase):
+    def setUp(self):
+        rospy.init_node("motion_optimizer_test", anonymous=True)
+        self.lock = threading.Lock()
+        self.positions = {}
+        self.claims = {}
+        self.min_distance = math.inf
+        self.subs = [rospy.Subscriber("/%s/odometry/odom_main" % u, Odometry, self._on_odom, callback_args=u,
+                                      queue_size=1) for u in UAVS]
+        self.subs += [rospy.Subscriber("/%s/motion_optimizer/claim" % u, FormationClaim, self._on_claim,
+                                       callback_args=u, queue_size=1) for u in UAVS]
+        self.goal_pubs = {u: rospy.Publisher("/%s/sens_fuse/goal" % u, FormationGoal, queue_size=1) for u in UAVS}
+
+    def _on_odom(self, msg, uav):
+        p = msg.pose.pose.position
+        with self.lock:
+            self.positions[uav] = (p.x, p.y, p.z)
+            if len(self.positions) == len(UAVS) and all(q[2] > 1.0 for q in self.positions.values()):
+                for a, b in itertools.combinations(UAVS, 2):
+                    pa, pb = self.positions[a], self.positions[b]
+                    self.min_distance = min(self.min_distance, math.hypot(pa[0] - pb[0], pa[1] - pb[1]))
+
+    def _on_claim(self, msg, uav):
+        with self.lock:
+            self.claims[uav] = msg
+
+    def _publish_goals(self):
+        for uav, pub in self.goal_pubs.items():
+            goal = FormationGoal()
+            goal.header.stamp = rospy.Time.now()
+            goal.header.frame_id = "%s/gps_origin" % uav
+            goal.valid = True
+            goal.centroid.x, goal.centroid.y = CENTROID
+            goal.formation_radius = RADIUS
+            goal.num_objects = 4
+            pub.publish(goal)
+
+    def _wait(self, predicate, timeout, what):
+        deadline = time.time() + timeout
+        while time.time() < deadline and not rospy.is_shutdown():
+            self._publish_goals()
+            with self.lock:
+                if predicate():
+                    return
+            time.sleep(0.2)
+        with self.lock:
+            self.fail("timed out waiting for %s; positions %s" % (what, self.positions))
+
+    def test_three_drones_form_a_regular_triangle(self):
+        for uav in UAVS:
+            rospy.wait_for_service("/%s/uav_manager/takeoff" % uav, 30.0)
+            rospy.wait_for_service("/%s/motion_optimizer/set_mode" % uav, 30.0)
+        for uav in UAVS:
+            self.assertTrue(rospy.ServiceProxy("/%s/uav_manager/takeoff" % uav, Trigger)().success)
+        self._wait(lambda: len(self.positions) == 3 and all(p[2] > 1.5 for p in self.positions.values()), 30.0,
+                   "take-off")
+        for uav in UAVS:
+            state = rospy.ServiceProxy("/%s/motion_optimizer/set_mode" % uav, SetMode)(
+                SetModeRequest(mode=SetModeRequest.MODE_FORM_FORMATION))
+            self.assertTrue(state.success)
+            self.assertEqual(state.state.mode, MotionState.MODE_FORM_FORMATION)
+            # the Trigger toggles keep their meaning and report the resulting state
+            toggled = rospy.ServiceProxy("/%s/trigger_ignore" % uav, Trigger)()
+            self.assertIn("ignore=off", toggled.message)
+            toggled = rospy.ServiceProxy("/%s/trigger_ignore" % uav, Trigger)()
+            self.assertIn("ignore=on", toggled.message)
+            flag = rospy.ServiceProxy("/%s/motion_optimizer/set_flag" % uav, SetFlag)(
+                SetFlagRequest(flag=SetFlagRequest.FLAG_MOTION, value=True))
+            self.assertTrue(flag.success and flag.state.motion_enabled)
+
+        def converged():
+            if len(self.positions) < 3:
+                return False
+            pts = [self.positions[u] for u in UAVS]
+            radii = [math.hypot(p[0] - CENTROID[0], p[1] - CENTROID[1]) for p in pts]
+            sides = [math.hypot(a[0] - b[0], a[1] - b[1]) for a, b in itertools.combinations(pts, 2)]
+            return (all(abs(r - RADIUS) < 0.3 for r in radii)
+                    and all(abs(s - RADIUS * math.sqrt(3.0)) < 0.5 for s in sides)
+                    and all(abs(p[2] - HEIGHT) < 0.3 for p in pts))
+
+        self._wait(converged, 50.0, "a regular triangle of radius %.1f m around %s" % (RADIUS, CENTROID))
+        with self.lock:
+            slots = sorted(self.claims[u].slot_index for u in UAVS)
+            min_distance = self.min_distance
+        self.assertEqual(slots, [0, 1, 2])
+        self.assertGreaterEqual(min_distance, SAFETY_DISTANCE)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("perception_formation", "motion_optimizer", MotionOptimizerTest)

@@ -65,7 +65,15 @@ def floor_ops(rgb, bands):
 
 
 def run():
+    threads = cv2.getNumThreads()
     cv2.setNumThreads(1)
+    try:
+        return _measure()
+    finally:
+        cv2.setNumThreads(threads)
+
+
+def _measure():
     colors = select_color_set("ground")
     locator = BlobLocator(BlobDetector(colors))
     camera = RGBDCamera(CameraIntrinsics([615.0, 0, 319.5, 0, 615.0, 239.5, 0, 0, 1], [0.0] * 5, W, H))

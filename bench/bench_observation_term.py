@@ -1,11 +1,12 @@
 """How much the observation term lowers the fused centroid covariance and the centroid error (ROS-free).
 
 Three drones (the same FormationController as on the drones, perfect tracking of each reference) form the
-formation around the centroid of four objects spread 1.6 m around it, once without and once with the observation
-term. At the converged positions the hard camera footprint of the sensor model decides who sees which object;
-the predicted fused covariance of the centroid is compared, and the centroid error is measured by Monte Carlo:
-every drone that sees an object measures it with the sensor model's covariance, the measurements are fused by
-information weighting, an object no drone sees keeps an estimate with the prior's error.
+formation of radius 3 m and 4 m (the original's) around the centroid of four objects spread 1.6 m around it,
+once without and once with the observation term (logdet, weight 3). At the converged positions the hard camera
+footprint of the sensor model decides who sees which object. Compared are the predicted fused covariance of the
+centroid and, by Monte Carlo, the centroid error: every drone that sees an object measures it with the sensor
+model's covariance, the measurements are fused by information weighting, and an object no drone sees keeps an
+estimate with the prior's error (1 m per axis, the memory of an object nobody sees now).
 """
 
 import numpy as np
@@ -21,27 +22,33 @@ from perception_formation.safety_area import SafetyArea
 
 CENTROID = np.array([10.0, 5.0, 0.0])
 OBJECTS = CENTROID + np.array([[1.6, 0.0, 0.0], [-1.6, 0.0, 0.0], [0.0, 1.6, 0.0], [0.0, -1.6, 0.0]])
-RADIUS = 4.0
+RADII = (3.0, 4.0)
 HEIGHT = 5.0
 UAVS = ["uav1", "uav2", "uav3"]
 START = {"uav1": (0.0, 0.0), "uav2": (0.0, 4.0), "uav3": (4.0, 0.0)}
-TICKS = 200
-TRIALS = 4000
-OBSERVATION_WEIGHT = 2.0
+TICKS = 120
+TRIALS = 1000
+OBSERVATION_WEIGHT = 3.0
 
 
-def _fly(observation_weight, sensor):
+def _fly(observation_weight, sensor, radius):
     model = ObservationModel(sensor, HEIGHT, measure="logdet", prior_sigma=1.0)
     area = SafetyArea([(-50, -50), (50, -50), (50, 50), (-50, 50)], 0.5, 10.0)
     controllers = {}
     for name in UAVS:
         optimizer = FormationOptimizer(weights=CostWeights(observation=observation_weight))
-        ctrl = FormationController(name, UAVS, optimizer, SafetyFilter(area, 1.5, 3.0), formation_height=HEIGHT,
-                                   observation_model=model if observation_weight > 0 else None)
+        ctrl = FormationController(
+            name,
+            UAVS,
+            optimizer,
+            SafetyFilter(area, 1.5, 3.0),
+            formation_height=HEIGHT,
+            observation_model=model if observation_weight > 0 else None,
+        )
         ctrl.modes.set_mode(FORM_FORMATION)
         controllers[name] = ctrl
     pos = {n: np.array(START[n]) for n in UAVS}
-    goal = Goal(CENTROID, RADIUS)
+    goal = Goal(CENTROID, radius)
     for _ in range(TICKS):
         new = {}
         for name, ctrl in controllers.items():
@@ -72,22 +79,27 @@ def _centroid_error(positions, sensor, rng):
                 weighted += info @ z
             estimate += np.linalg.solve(total, weighted)
         errors[t] = np.linalg.norm(estimate / len(OBJECTS) - CENTROID)
-    return float(np.sqrt(np.mean(errors ** 2))), hard.fused_centroid_covariance(positions, OBJECTS)
+    return float(np.sqrt(np.mean(errors**2))), hard.fused_centroid_covariance(positions, OBJECTS)
 
 
 def run():
     sensor = RGBDSensorModel.realsense_d435()
     rng = np.random.default_rng(7)
     out = {}
-    for label, weight in (("without", 0.0), ("with", OBSERVATION_WEIGHT)):
-        positions = _fly(weight, sensor)
-        rms, sigma = _centroid_error(positions, sensor, rng)
-        out["trace_cov_%s_m2" % label] = float(np.trace(sigma))
-        out["centroid_rms_error_%s_m" % label] = rms
-        out["mean_distance_to_centroid_%s_m" % label] = float(np.mean(np.linalg.norm(positions - CENTROID[:2],
-                                                                                    axis=1)))
-    out["trace_cov_ratio"] = out["trace_cov_with_m2"] / out["trace_cov_without_m2"]
-    out["centroid_rms_error_ratio"] = out["centroid_rms_error_with_m"] / out["centroid_rms_error_without_m"]
+    for radius in RADII:
+        tag = "r%d" % radius
+        for label, weight in (("without", 0.0), ("with", OBSERVATION_WEIGHT)):
+            positions = _fly(weight, sensor, radius)
+            rms, sigma = _centroid_error(positions, sensor, rng)
+            out["%s_trace_cov_%s_m2" % (tag, label)] = float(np.trace(sigma))
+            out["%s_centroid_rms_error_%s_m" % (tag, label)] = rms
+            out["%s_mean_distance_to_centroid_%s_m" % (tag, label)] = float(
+                np.mean(np.linalg.norm(positions - CENTROID[:2], axis=1))
+            )
+        out["%s_trace_cov_ratio" % tag] = out["%s_trace_cov_with_m2" % tag] / out["%s_trace_cov_without_m2" % tag]
+        out["%s_centroid_rms_error_ratio" % tag] = (
+            out["%s_centroid_rms_error_with_m" % tag] / out["%s_centroid_rms_error_without_m" % tag]
+        )
     return out
 
 

@@ -19,8 +19,9 @@ from perception_formation.sim.renderer import CameraPose, RGBDRenderer  # noqa: 
 from perception_formation.sim.simulation import CAMERA_OFFSET_FCU  # noqa: E402
 from perception_formation.sim.world import load_world  # noqa: E402
 
-WORLD = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "worlds",
-                     "grass_plane_color_boxes.yaml")
+WORLD = os.path.join(
+    os.path.dirname(os.path.abspath(__file__)), "..", "config", "worlds", "grass_plane_color_boxes.yaml"
+)
 FRAMES = 150
 
 
@@ -32,8 +33,7 @@ def run():
     for i in range(FRAMES):
         a = 2.0 * np.pi * i / FRAMES
         rot = rotation_from_tilt(np.array([1.5 * np.cos(a), 1.5 * np.sin(a), 9.81]), a)
-        poses.append(CameraPose.from_body([5.0 + 2.0 * np.cos(a), 5.0 + 2.0 * np.sin(a), 3.0], rot,
-                                          CAMERA_OFFSET_FCU))
+        poses.append(CameraPose.from_body([5.0 + 2.0 * np.cos(a), 5.0 + 2.0 * np.sin(a), 3.0], rot, CAMERA_OFFSET_FCU))
     renderer.render(poses[0])
     best = float("inf")
     for _ in range(3):  # the best of three passes: the machine is shared

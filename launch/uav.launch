@@ -13,6 +13,7 @@
   <group ns="$(arg UAV_NAME)">
     <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
     <param name="mrs_profile" value="$(arg mrs_profile)" type="str"/>
+    <rosparam command="load" ns="blob_det" file="$(find perception_formation)/config/colors.yaml"/>
     <rosparam command="load" file="$(find perception_formation)/config/default.yaml"/>
     <rosparam command="load" file="$(find perception_formation)/config/$(arg RUN_TYPE).yaml"/>
     <rosparam if="$(eval arg('custom_config') != '')" command="load" file="$(arg custom_config)"/>

@@ -12,15 +12,15 @@ import unittest
 
 import cv2
 import numpy as np
+import rosgraph
 import rospy
 import rostest
-import rosgraph
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from sensor_msgs.msg import CameraInfo, Image
 
 from perception_formation.msg import DetectionArray
-from perception_formation.perception.synthetic_images import R_WORLD_OPTICAL_NADIR, render_nadir
+from perception_formation.perception.synthetic_images import render_nadir
 
 W, H = 640, 480
 FX = FY = 615.0
@@ -128,8 +128,9 @@ class BlobDetSyntheticTest(unittest.TestCase):
         self.check_plates(self.wait_for(self.send(rgb, "rgb8", self.depth_m, "32FC1")))
 
     def test_3_empty_scene_is_published_empty(self):
-        msg = self.wait_for(self.send(render_nadir([], CAMERA_POS, FX, FY, CX, CY, W, H, seed=3)[0], "bgr8",
-                                      self.depth_mm, "16UC1"))
+        msg = self.wait_for(
+            self.send(render_nadir([], CAMERA_POS, FX, FY, CX, CY, W, H, seed=3)[0], "bgr8", self.depth_mm, "16UC1")
+        )
         self.assertIsNotNone(msg)
         self.assertEqual(msg.detections, [])
 

@@ -81,8 +81,9 @@ class BlobDetOnStubSimTest(unittest.TestCase):
                 return
             self.frames.add(msg.header.frame_id)
             for d in msg.detections:
-                self.detections.append((d.color, np.array([d.position.x, d.position.y, d.position.z]), d.pixel_u,
-                                        d.pixel_v))
+                self.detections.append(
+                    (d.color, np.array([d.position.x, d.position.y, d.position.z]), d.pixel_u, d.pixel_v)
+                )
 
     def wait_until(self, predicate, timeout, what):
         deadline = rospy.get_rostime() + rospy.Duration(timeout)
@@ -101,8 +102,9 @@ class BlobDetOnStubSimTest(unittest.TestCase):
         answer = self.reference(req)
         self.assertTrue(answer.success, answer.message)
         target = np.array([x, y, z])
-        self.wait_until(lambda: np.linalg.norm(self.position - target) < 0.05 and self.speed < 0.05, 40.0,
-                        "arrival at %s" % target)
+        self.wait_until(
+            lambda: np.linalg.norm(self.position - target) < 0.05 and self.speed < 0.05, 40.0, "arrival at %s" % target
+        )
 
     def test_detections_within_5cm_rms_at_5m(self):
         plates = world_plates()
@@ -140,8 +142,9 @@ class BlobDetOnStubSimTest(unittest.TestCase):
             seen.add(name)
         self.assertEqual(seen, {p[0] for p in plates}, "every plate seen")
         rms = math.sqrt(sum(e * e for e in errors) / len(errors))
-        rospy.loginfo("blob_det on %s: %d detections, RMS error %.4f m, max %.4f m", WORLD, len(errors), rms,
-                      max(errors))
+        rospy.loginfo(
+            "blob_det on %s: %d detections, RMS error %.4f m, max %.4f m", WORLD, len(errors), rms, max(errors)
+        )
         self.assertLess(rms, 0.05)
 
 

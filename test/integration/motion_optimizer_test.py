@@ -15,6 +15,8 @@ from nav_msgs.msg import Odometry
 from std_srvs.srv import Trigger
 
 from perception_formation.msg import FormationClaim, FormationGoal, MotionState
+from perception_formation.nodelets.base import ParamError
+from perception_formation.nodelets.motion_optimizer import MotionOptimizer
 from perception_formation.srv import SetFlag, SetFlagRequest, SetMode, SetModeRequest
 
 UAVS = ["uav1", "uav2", "uav3"]
@@ -25,16 +27,25 @@ HEIGHT = 5.0
 
 
 class MotionOptimizerTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("motion_optimizer_test")
+
     def setUp(self):
-        rospy.init_node("motion_optimizer_test", anonymous=True)
         self.lock = threading.Lock()
         self.positions = {}
         self.claims = {}
         self.min_distance = math.inf
-        self.subs = [rospy.Subscriber("/%s/odometry/odom_main" % u, Odometry, self._on_odom, callback_args=u,
-                                      queue_size=1) for u in UAVS]
-        self.subs += [rospy.Subscriber("/%s/motion_optimizer/claim" % u, FormationClaim, self._on_claim,
-                                       callback_args=u, queue_size=1) for u in UAVS]
+        self.subs = [
+            rospy.Subscriber("/%s/odometry/odom_main" % u, Odometry, self._on_odom, callback_args=u, queue_size=1)
+            for u in UAVS
+        ]
+        self.subs += [
+            rospy.Subscriber(
+                "/%s/motion_optimizer/claim" % u, FormationClaim, self._on_claim, callback_args=u, queue_size=1
+            )
+            for u in UAVS
+        ]
         self.goal_pubs = {u: rospy.Publisher("/%s/sens_fuse/goal" % u, FormationGoal, queue_size=1) for u in UAVS}
 
     def _on_odom(self, msg, uav):
@@ -78,11 +89,13 @@ class MotionOptimizerTest(unittest.TestCase):
             rospy.wait_for_service("/%s/motion_optimizer/set_mode" % uav, 30.0)
         for uav in UAVS:
             self.assertTrue(rospy.ServiceProxy("/%s/uav_manager/takeoff" % uav, Trigger)().success)
-        self._wait(lambda: len(self.positions) == 3 and all(p[2] > 1.5 for p in self.positions.values()), 30.0,
-                   "take-off")
+        self._wait(
+            lambda: len(self.positions) == 3 and all(p[2] > 1.5 for p in self.positions.values()), 30.0, "take-off"
+        )
         for uav in UAVS:
             state = rospy.ServiceProxy("/%s/motion_optimizer/set_mode" % uav, SetMode)(
-                SetModeRequest(mode=SetModeRequest.MODE_FORM_FORMATION))
+                SetModeRequest(mode=SetModeRequest.MODE_FORM_FORMATION)
+            )
             self.assertTrue(state.success)
             self.assertEqual(state.state.mode, MotionState.MODE_FORM_FORMATION)
             # the Trigger toggles keep their meaning and report the resulting state
@@ -91,7 +104,8 @@ class MotionOptimizerTest(unittest.TestCase):
             toggled = rospy.ServiceProxy("/%s/trigger_ignore" % uav, Trigger)()
             self.assertIn("ignore=on", toggled.message)
             flag = rospy.ServiceProxy("/%s/motion_optimizer/set_flag" % uav, SetFlag)(
-                SetFlagRequest(flag=SetFlagRequest.FLAG_MOTION, value=True))
+                SetFlagRequest(flag=SetFlagRequest.FLAG_MOTION, value=True)
+            )
             self.assertTrue(flag.success and flag.state.motion_enabled)
 
         def converged():
@@ -100,9 +114,11 @@ class MotionOptimizerTest(unittest.TestCase):
             pts = [self.positions[u] for u in UAVS]
             radii = [math.hypot(p[0] - CENTROID[0], p[1] - CENTROID[1]) for p in pts]
             sides = [math.hypot(a[0] - b[0], a[1] - b[1]) for a, b in itertools.combinations(pts, 2)]
-            return (all(abs(r - RADIUS) < 0.3 for r in radii)
-                    and all(abs(s - RADIUS * math.sqrt(3.0)) < 0.5 for s in sides)
-                    and all(abs(p[2] - HEIGHT) < 0.3 for p in pts))
+            return (
+                all(abs(r - RADIUS) < 0.3 for r in radii)
+                and all(abs(s - RADIUS * math.sqrt(3.0)) < 0.5 for s in sides)
+                and all(abs(p[2] - HEIGHT) < 0.3 for p in pts)
+            )
 
         self._wait(converged, 50.0, "a regular triangle of radius %.1f m around %s" % (RADIUS, CENTROID))
         with self.lock:
@@ -110,6 +126,26 @@ class MotionOptimizerTest(unittest.TestCase):
             min_distance = self.min_distance
         self.assertEqual(slots, [0, 1, 2])
         self.assertGreaterEqual(min_distance, SAFETY_DISTANCE)
+
+    def test_bad_parameters_are_refused_naming_the_parameter(self):
+        name = "/uav1/motion_optimizer_check"
+        bad = {
+            "variant": "rprop",
+            "search_circle/radius": -2.0,
+            "formation_height": 50.0,
+            "heading_mode": "north",
+            "reference_output": "both",
+            "optimisation/eta_minus": 1.5,
+            "safety_area/polygon": [[0, 0], [1, 1]],
+            "observation/measure": "det",
+            "rate/control": 0.0,
+        }
+        for key, value in bad.items():
+            rospy.set_param("%s/%s" % (name, key), value)
+            with self.assertRaises(ParamError) as err:
+                MotionOptimizer(name).initialize()
+            self.assertIn("%s/%s" % (name, key.split("/")[0]), str(err.exception))
+            rospy.delete_param("%s/%s" % (name, key))
 
 
 if __name__ == "__main__":

@@ -2,7 +2,6 @@
 """StubSim through ROS: takeoff, a reference reached in the time the constraints predict, MRS-like refusals that
 do not move the drone, and three drones at the requested real-time factor with every camera at its rate."""
 
-import math
 import threading
 import time
 import unittest
@@ -38,8 +37,9 @@ class StubSimTest(unittest.TestCase):
         rospy.init_node("stub_sim_test")
         cls.lock = threading.Lock()
         cls.odom = {}
-        cls.subs = [rospy.Subscriber("/%s/odometry/odom_main" % u, Odometry, cls._on_odom, callback_args=u)
-                    for u in UAVS]
+        cls.subs = [
+            rospy.Subscriber("/%s/odometry/odom_main" % u, Odometry, cls._on_odom, callback_args=u) for u in UAVS
+        ]
         for u in UAVS:
             rospy.wait_for_service("/%s/control_manager/reference" % u, timeout=30.0)
         _wait_until(lambda: rospy.get_time() > 0.5, 30.0)
@@ -134,17 +134,39 @@ class StubSimTest(unittest.TestCase):
 
         subs = []
         for u in UAVS:
-            subs.append(rospy.Subscriber("/%s/rgbd_down/color/image_raw" % u, rospy.AnyMsg, on_image,
-                                         callback_args=u, queue_size=5, buff_size=4 << 20))
-            subs.append(rospy.Subscriber("/%s/rgbd_down/color/camera_info" % u, CameraInfo, on_info,
-                                         callback_args=u, queue_size=10))
-        subs.append(rospy.Subscriber("/uav2/rgbd_down/aligned_depth_to_color/image_raw", Image, on_depth,
-                                     callback_args="uav2", queue_size=2, buff_size=4 << 20))
+            subs.append(
+                rospy.Subscriber(
+                    "/%s/rgbd_down/color/image_raw" % u,
+                    rospy.AnyMsg,
+                    on_image,
+                    callback_args=u,
+                    queue_size=5,
+                    buff_size=4 << 20,
+                )
+            )
+            subs.append(
+                rospy.Subscriber(
+                    "/%s/rgbd_down/color/camera_info" % u, CameraInfo, on_info, callback_args=u, queue_size=10
+                )
+            )
+        subs.append(
+            rospy.Subscriber(
+                "/uav2/rgbd_down/aligned_depth_to_color/image_raw",
+                Image,
+                on_depth,
+                callback_args="uav2",
+                queue_size=2,
+                buff_size=4 << 20,
+            )
+        )
+        slow = []
+        subs.append(rospy.Subscriber("/uav3/odometry/slow_odom", Odometry, lambda m: slow.append(m.header.stamp)))
         _wait_until(lambda: False, 1.0)  # connections up
         with lock:
             for u in UAVS:
                 counts[u] = 0
                 stamps[u] = []
+            del slow[:]
         sim0, wall0 = rospy.get_time(), time.time()
         _wait_until(lambda: False, 5.0, wall_timeout=30.0)
         sim1, wall1 = rospy.get_time(), time.time()
@@ -154,6 +176,7 @@ class StubSimTest(unittest.TestCase):
         for s in subs:
             s.unregister()
         rtf = (sim1 - sim0) / (wall1 - wall0)
+        self.assertAlmostEqual(len(slow) / (sim1 - sim0), 2.0, delta=0.5)  # MRS 1.0 slow_odom at 2 Hz
         self.assertGreater(rtf, 0.85, "real-time factor %.2f of 1.0" % rtf)
         for u in UAVS:
             sim_rate = (len(got_stamps[u]) - 1) / (got_stamps[u][-1] - got_stamps[u][0])
@@ -172,4 +195,4 @@ class StubSimTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("perception_formation", "stub_sim", StubSimTest)
+    rostest.rosrun("perception_formation", "stub_sim_test", StubSimTest)

@@ -143,8 +143,9 @@ def test_state_table_marks_diverging_shared_columns_only():
     table = format_state_table(UAVS, states, own="uav1", notes={"uav2": "refused"})
     lines = table.splitlines()
     assert lines[0].split()[:3] == ["uav", "mode*", "motion"]
-    assert "uav1 (own)" in lines[1] and "searching*" in lines[1]
-    assert "form_formation*" in lines[2] and lines[2].endswith("<- refused")
+    assert lines[1].startswith("> uav1") and "searching*" in lines[1]
+    assert lines[2].startswith("  uav2") and "formation*" in lines[2] and lines[2].endswith("<- refused")
+    assert all(len(line) < 80 for line in lines if "<-" not in line)
     assert "no answer" in lines[3]
     assert lines[-1] == "* drones differ in: mode"
     assert "*" not in format_state_table(UAVS, same(), own="uav1")

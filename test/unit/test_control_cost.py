@@ -30,8 +30,12 @@ def test_every_term_gradient_matches_finite_differences(w):
 
 
 def test_total_cost_gradient_matches_finite_differences():
-    cost = c.FormationCost(c.CostWeights(), anchor=(1.0, 0.5), goal=(4.0, -2.0),
-                           neighbours=[(2.0, 0.0), (1.0, 1.5), (3.0, -1.0), (0.0, 0.0)])
+    cost = c.FormationCost(
+        c.CostWeights(),
+        anchor=(1.0, 0.5),
+        goal=(4.0, -2.0),
+        neighbours=[(2.0, 0.0), (1.0, 1.5), (3.0, -1.0), (0.0, 0.0)],
+    )
     for w in POINTS:
         np.testing.assert_allclose(cost(w)[1], numeric_gradient(cost, w), rtol=1e-6, atol=1e-7)
 

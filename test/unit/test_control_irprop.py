@@ -95,8 +95,10 @@ def quadratic_2d(x):
     return float(x @ x), 2.0 * x
 
 
-@pytest.mark.parametrize("kwargs", [dict(eta_plus=1.0), dict(eta_minus=1.0), dict(delta_min=2.0),
-                                    dict(delta0=5.0), dict(delta_max=float("nan"))])
+@pytest.mark.parametrize(
+    "kwargs",
+    [dict(eta_plus=1.0), dict(eta_minus=1.0), dict(delta_min=2.0), dict(delta0=5.0), dict(delta_max=float("nan"))],
+)
 def test_bad_parameters_are_refused(kwargs):
     with pytest.raises(ValueError):
         IRpropPlus(2, **kwargs)

@@ -76,8 +76,12 @@ def test_record_centroid_only_while_recording():
 def test_key_changes_with_every_state_change():
     m = mm.MotionModes()
     keys = {m.key()}
-    for change in (lambda: m.toggle_mode(), lambda: m.toggle_flag("motion"), lambda: m.move_center(1, 0),
-                   lambda: m.change_radius(1)):
+    for change in (
+        lambda: m.toggle_mode(),
+        lambda: m.toggle_flag("motion"),
+        lambda: m.move_center(1, 0),
+        lambda: m.change_radius(1),
+    ):
         change()
         keys.add(m.key())
     assert len(keys) == 5
@@ -104,8 +108,10 @@ def test_synchronised_drones_advance_together_and_manual_mode_does_not_advance()
     circle = SearchCircle(linear_speed=0.222)
     phases = [0.0, 0.05, 6.25]
     for _ in range(100):
-        phases = [circle.agree(p, [(q, 0.0) for k, q in enumerate(phases) if k != i], 2.0, 0.2, True)
-                  for i, p in enumerate(phases)]
+        phases = [
+            circle.agree(p, [(q, 0.0) for k, q in enumerate(phases) if k != i], 2.0, 0.2, True)
+            for i, p in enumerate(phases)
+        ]
     assert max(phases) - min(phases) < 1e-9
     manual = circle.agree(1.0, [], 2.0, 0.2, automatic=False)
     assert manual == pytest.approx(1.0)  # a lone drone does not advance in manual mode (original defect 6.1.8)

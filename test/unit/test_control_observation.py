@@ -14,8 +14,9 @@ OBJECTS = np.array([[1.0, 0.5, 0.0], [2.5, -1.0, 0.3], [0.0, 2.0, 0.0]])
 
 
 def numeric_gradient(term, w, h=1e-5):
-    return np.array([(term.value_and_gradient(w + h * e)[0] - term.value_and_gradient(w - h * e)[0]) / (2 * h)
-                     for e in np.eye(2)])
+    return np.array(
+        [(term.value_and_gradient(w + h * e)[0] - term.value_and_gradient(w - h * e)[0]) / (2 * h) for e in np.eye(2)]
+    )
 
 
 def test_rotation_looks_down_and_is_proper():
@@ -99,8 +100,9 @@ def test_weighted_term_in_formation_cost_matches_finite_differences_and_pulls_ov
     assert values[names.index("observation")] == pytest.approx(2.0 * term.value_and_gradient(w)[0])
 
 
-@pytest.mark.parametrize("kwargs", [dict(measure="det"), dict(height=0.0), dict(prior_sigma=0.0),
-                                    dict(softness_px=-1.0)])
+@pytest.mark.parametrize(
+    "kwargs", [dict(measure="det"), dict(height=0.0), dict(prior_sigma=0.0), dict(softness_px=-1.0)]
+)
 def test_bad_parameters_are_refused(kwargs):
     args = dict(sensor=SENSOR, height=5.0)
     args.update(kwargs)

@@ -85,8 +85,10 @@ def test_legacy_second_obstacle_has_weight_1_in_the_cost_and_25_in_the_gradient(
     j_ab = LegacyV2Optimiser.cost(0.0, 0.0, 0.0, 0.0, a, b, goal)
     j_ba = LegacyV2Optimiser.cost(0.0, 0.0, 0.0, 0.0, b, a, goal)
     assert j_ab - j_ba == pytest.approx(24 * (math.exp(-0.25) - math.exp(-2.25 / 4)))
-    np.testing.assert_allclose(LegacyV2Optimiser.gradient(0.0, 0.0, 0.0, 0.0, a, b, goal),
-                               LegacyV2Optimiser.gradient(0.0, 0.0, 0.0, 0.0, b, a, goal))
+    np.testing.assert_allclose(
+        LegacyV2Optimiser.gradient(0.0, 0.0, 0.0, 0.0, a, b, goal),
+        LegacyV2Optimiser.gradient(0.0, 0.0, 0.0, 0.0, b, a, goal),
+    )
 
 
 def test_legacy_sees_only_two_neighbours_and_starts_from_half_metre_steps():

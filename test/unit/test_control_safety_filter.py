@@ -57,8 +57,8 @@ def test_point_too_close_to_a_neighbour_is_refused():
 def test_a_drone_already_too_close_may_hold_or_move_away_but_not_closer():
     nb = [(1.0, 0.0)]
     cur = (0.0, 0.0, 5.0)
-    assert make().filter((0.0, 0.0, 5.0), cur, nb).accepted      # hold
-    assert make().filter((-0.5, 0.0, 5.0), cur, nb).accepted     # escape
+    assert make().filter((0.0, 0.0, 5.0), cur, nb).accepted  # hold
+    assert make().filter((-0.5, 0.0, 5.0), cur, nb).accepted  # escape
     assert not make().filter((0.3, 0.0, 5.0), cur, nb).accepted  # closer
 
 

@@ -40,15 +40,18 @@ def test_profile_1_5_uses_world_origin():
         ci.ControlInterface("uav1", "2.0", AREA, [0, 0, 0])
 
 
-@pytest.mark.parametrize("frame, point, heading, text", [
-    ("", [float("nan"), 0.0, 3.0], 0.0, "NaN detected"),
-    ("", [0.0, 0.0, 3.0], float("inf"), "not finite"),
-    ("uav2/gps_origin", [0.0, 0.0, 3.0], 0.0, "could not be transformed"),
-    ("map", [0.0, 0.0, 3.0], 0.0, "could not be transformed"),
-    ("", [40.0, 0.0, 3.0], 0.0, "outside of the safety area!"),
-    ("", [0.0, 0.0, 12.0], 0.0, "outside of the safety area!"),
-    ("", [0.0, 0.0, 0.2], 0.0, "outside of the safety area!"),
-])
+@pytest.mark.parametrize(
+    "frame, point, heading, text",
+    [
+        ("", [float("nan"), 0.0, 3.0], 0.0, "NaN detected"),
+        ("", [0.0, 0.0, 3.0], float("inf"), "not finite"),
+        ("uav2/gps_origin", [0.0, 0.0, 3.0], 0.0, "could not be transformed"),
+        ("map", [0.0, 0.0, 3.0], 0.0, "could not be transformed"),
+        ("", [40.0, 0.0, 3.0], 0.0, "outside of the safety area!"),
+        ("", [0.0, 0.0, 12.0], 0.0, "outside of the safety area!"),
+        ("", [0.0, 0.0, 0.2], 0.0, "outside of the safety area!"),
+    ],
+)
 def test_refusals(frame, point, heading, text):
     ok, msg, goal, _ = _ci().set_reference(FLYING, frame, point, heading, HERE, 0.0)
     assert not ok and text in msg and goal is None

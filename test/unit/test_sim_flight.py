@@ -5,8 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from perception_formation.sim.flight import (CONSTRAINTS, FLYING, LANDED, TAKEOFF_HEIGHT, Multirotor,
-                                             predicted_travel_time, profile_time)
+from perception_formation.sim.flight import (
+    CONSTRAINTS,
+    FLYING,
+    LANDED,
+    TAKEOFF_HEIGHT,
+    Multirotor,
+    predicted_travel_time,
+    profile_time,
+)
 
 DT = 0.01
 

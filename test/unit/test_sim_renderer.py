@@ -17,13 +17,20 @@ OFFSET = (0.05, 0.0, -0.08)
 
 
 def _world(objects):
-    return parse_world({
-        "name": "unit", "origin": {"latitude": 0.0, "longitude": 0.0},
-        "ground": {"size": [250, 250], "texture": "grass", "seed": 4},
-        "objects": objects, "spawns": [[0.0, 0.0, 0.0]],
-        "safety_area": {"polygon": [[-30, -30], [30, -30], [30, 30], [-30, 30]], "min_height": 0.5,
-                        "max_height": 10.0},
-    })
+    return parse_world(
+        {
+            "name": "unit",
+            "origin": {"latitude": 0.0, "longitude": 0.0},
+            "ground": {"size": [250, 250], "texture": "grass", "seed": 4},
+            "objects": objects,
+            "spawns": [[0.0, 0.0, 0.0]],
+            "safety_area": {
+                "polygon": [[-30, -30], [30, -30], [30, 30], [-30, 30]],
+                "min_height": 0.5,
+                "max_height": 10.0,
+            },
+        }
+    )
 
 
 def _mask(rgb, color):
@@ -44,15 +51,25 @@ def _optical(pose, point):
     return pose.rotation.T @ (np.asarray(point, float) - pose.position)
 
 
-PLATE = {"name": "plate", "shape": "square", "size": 0.3, "color": [0.85, 0.08, 0.1], "position": [1.0, 0.5, 0.005],
-         "thickness": 0.01, "yaw": 0.3}
+PLATE = {
+    "name": "plate",
+    "shape": "square",
+    "size": 0.3,
+    "color": [0.85, 0.08, 0.1],
+    "position": [1.0, 0.5, 0.005],
+    "thickness": 0.01,
+    "yaw": 0.3,
+}
 
 
-@pytest.mark.parametrize("position, tilt, heading", [
-    ((1.0, 0.5, 3.0), (0.0, 0.0), 0.0),
-    ((0.6, 0.8, 2.5), (1.5, -1.0), 0.7),
-    ((1.8, -0.2, 5.0), (-2.0, 0.5), -2.0),
-])
+@pytest.mark.parametrize(
+    "position, tilt, heading",
+    [
+        ((1.0, 0.5, 3.0), (0.0, 0.0), 0.0),
+        ((0.6, 0.8, 2.5), (1.5, -1.0), 0.7),
+        ((1.8, -0.2, 5.0), (-2.0, 0.5), -2.0),
+    ],
+)
 def test_plate_appears_where_the_pinhole_model_puts_it(position, tilt, heading):
     world = _world([PLATE])
     renderer = RGBDRenderer(world, SENSOR, seed=1)
@@ -71,7 +88,7 @@ def test_plate_appears_where_the_pinhole_model_puts_it(position, tilt, heading):
     d = depth[int(round(v)), int(round(u))] / 1000.0
     sigma = SENSOR.depth_sigma(p_opt[2])
     assert d == pytest.approx(p_opt[2], abs=4 * sigma + 0.002) or d == 0.0
-    patch = depth[int(v) - 3:int(v) + 4, int(u) - 3:int(u) + 4].astype(float) / 1000.0
+    patch = depth[int(v) - 3 : int(v) + 4, int(u) - 3 : int(u) + 4].astype(float) / 1000.0
     patch = patch[patch > 0]
     assert abs(np.median(patch) - p_opt[2]) < sigma + 0.003
 
@@ -82,7 +99,7 @@ def test_depth_without_noise_is_exact_for_ground_and_cube():
     pose = _pose((0.0, 0.0, 3.0), (0.5, 0.8), 0.2)
     rgb, depth = renderer.render(pose, noise=False)
     # ground pixel: ray-plane intersection
-    for (u, v) in ((20, 30), (600, 450), (320, 400)):
+    for u, v in ((20, 30), (600, 450), (320, 400)):
         ray = pose.rotation @ np.array([(u - SENSOR.cx) / SENSOR.fx, (v - SENSOR.cy) / SENSOR.fy, 1.0])
         z = -pose.position[2] / ray[2]
         assert depth[v, u] == pytest.approx(1000.0 * z, abs=1.0)

@@ -69,21 +69,24 @@ def _valid():
         return yaml.safe_load(f)
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda d: d["objects"][1].pop("color"), "objects[1].color"),
-    (lambda d: d["objects"][0].__setitem__("shape", "sphere"), "objects[0].shape"),
-    (lambda d: d["objects"][0].__setitem__("color", [1.0, 0.0, 2.0]), "objects[0].color[2]"),
-    (lambda d: d["objects"][0].__setitem__("size", -1), "objects[0].size"),
-    (lambda d: d["objects"][0].__setitem__("position", [1, 2]), "objects[0].position"),
-    (lambda d: d["safety_area"].__setitem__("min_height", "low"), "safety_area.min_height"),
-    (lambda d: d["safety_area"].pop("polygon"), "safety_area.polygon"),
-    (lambda d: d.pop("spawns"), "spawns"),
-    (lambda d: d["spawns"].__setitem__(2, [1.0, "x", 0.0]), "spawns[2][1]"),
-    (lambda d: d["spawns"].__setitem__(0, [100.0, 0.0, 0.0]), "spawns[0]"),
-    (lambda d: d["ground"].__setitem__("texture", "sand"), "ground.texture"),
-    (lambda d: d["origin"].pop("latitude"), "origin.latitude"),
-    (lambda d: d.__setitem__("objectz", []), "objectz"),
-])
+@pytest.mark.parametrize(
+    "mutate, field",
+    [
+        (lambda d: d["objects"][1].pop("color"), "objects[1].color"),
+        (lambda d: d["objects"][0].__setitem__("shape", "sphere"), "objects[0].shape"),
+        (lambda d: d["objects"][0].__setitem__("color", [1.0, 0.0, 2.0]), "objects[0].color[2]"),
+        (lambda d: d["objects"][0].__setitem__("size", -1), "objects[0].size"),
+        (lambda d: d["objects"][0].__setitem__("position", [1, 2]), "objects[0].position"),
+        (lambda d: d["safety_area"].__setitem__("min_height", "low"), "safety_area.min_height"),
+        (lambda d: d["safety_area"].pop("polygon"), "safety_area.polygon"),
+        (lambda d: d.pop("spawns"), "spawns"),
+        (lambda d: d["spawns"].__setitem__(2, [1.0, "x", 0.0]), "spawns[2][1]"),
+        (lambda d: d["spawns"].__setitem__(0, [100.0, 0.0, 0.0]), "spawns[0]"),
+        (lambda d: d["ground"].__setitem__("texture", "sand"), "ground.texture"),
+        (lambda d: d["origin"].pop("latitude"), "origin.latitude"),
+        (lambda d: d.__setitem__("objectz", []), "objectz"),
+    ],
+)
 def test_a_broken_world_is_refused_naming_the_field(tmp_path, mutate, field):
     data = _valid()
     mutate(data)

@@ -4,6 +4,7 @@
 #   PF_UAV_NAMES  drones, default "uav1 uav2 uav3" (one window each; any number)
 #   PF_WORLD (default grass_plane_color_boxes), PF_RTF (real-time factor, 1.0), PF_MRS_PROFILE (1.0 or 1.5)
 #   PF_STANDALONE=true: one process per component instead of one manager per drone
+#   PF_COMPONENTS: the components each drone runs (uav.launch components), default all three
 #   PF_ROSBAG=1: record the mission topics into ~/bag_files/;  PF_RVIZ=1: RViz with rviz/simulation.rviz
 #   PF_TMUX_SESSION (default pf_simulation), PF_TMUX_SOCKET (tmux -L socket; default: the default server)
 #   PF_SETUP: a setup.bash sourced in every pane (default: the environment start.sh was called in)
@@ -15,6 +16,7 @@
   port = master[/:(\d+)\/?\z/, 1] || "11311"
   profile = ENV["PF_MRS_PROFILE"] || "1.0"
   standalone = ENV["PF_STANDALONE"] || "false"
+  components = ENV["PF_COMPONENTS"].to_s.empty? ? "" : " components:=\"#{ENV['PF_COMPONENTS']}\""
   setup = ENV["PF_SETUP"].to_s.empty? ? "" : "source #{ENV['PF_SETUP']}; "
   socket = ENV["PF_TMUX_SOCKET"].to_s
   bag_topics = "-e '/(#{uavs.join('|')})/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*' -x '.*image.*'"
@@ -36,7 +38,7 @@ windows:
 <% uavs.each do |uav| %>
   - <%= uav %>:
       panes:
-        - export UAV_NAME=<%= uav %>; pf_wait_for_clock; roslaunch perception_formation uav.launch UAV_NAME:=$UAV_NAME uav_names:="$PF_UAV_LIST" RUN_TYPE:=simulation mrs_profile:=<%= profile %> standalone:=<%= standalone %>
+        - export UAV_NAME=<%= uav %>; pf_wait_for_clock; roslaunch perception_formation uav.launch UAV_NAME:=$UAV_NAME uav_names:="$PF_UAV_LIST" RUN_TYPE:=simulation mrs_profile:=<%= profile %> standalone:=<%= standalone %><%= components %>
 <% end %>
   - commander:
       panes:

@@ -45,16 +45,16 @@ KeyAction = collections.namedtuple("KeyAction", "commands stop_own error descrip
 
 #: the key map (lower case), in the order of the guide
 KEY_HELP = (
-    ("1..8", "toggle motion of drone 1..8 of uav_names"),
-    ("m", "mode: searching <-> form_formation (all drones)"),
-    ("i", "ignore own detections while searching on/off (all)"),
-    ("r", "record the search-circle centre from the drones' positions on/off (all)"),
-    ("c", "automatic search (circle advances by itself) on/off (all)"),
+    ("1..8", "motion on/off of drone 1..8 of uav_names"),
+    ("m", "mode searching <-> form_formation (all drones)"),
+    ("i", "ignore own detections while searching (all)"),
+    ("r", "record circle centre = drones' centroid (all)"),
+    ("c", "automatic search, circle advances (all)"),
     ("0 / 9", "search radius +1 / -1 m (all)"),
     ("w / s", "search centre x +1 / -1 m (all)"),
-    ("a / d", "search centre y +1 / -1 m (all; thesis Table 4.1 has a/d the other way round)"),
-    ("q", "stop this drone's nodes (blob_det, sens_fuse, motion_optimizer, manager)"),
-    ("space / Enter", "refresh the state table"),
+    ("a / d", "search centre y +1 / -1 m (all; thesis: d/a)"),
+    ("q", "stop this drone's nodes"),
+    ("space/Enter", "refresh the table"),
 )
 
 _FLAG_KEYS = {"i": "ignore", "r": "record", "c": "automatic"}
@@ -228,7 +228,7 @@ def _on(value):
 
 # -- the state table printed after every key -----------------------------------------------------------------------
 _COLUMNS = (
-    ("mode", lambda s: MODE_NAMES.get(s.mode, "?%s" % s.mode)),
+    ("mode", lambda s: _SHORT_MODES.get(s.mode, "?%s" % s.mode)),
     ("motion", lambda s: _on(s.motion)),
     ("ignore", lambda s: _on(s.ignore)),
     ("record", lambda s: _on(s.record)),
@@ -237,6 +237,7 @@ _COLUMNS = (
     ("centre", lambda s: "(%.2f, %.2f)" % (s.center[0], s.center[1])),
     ("slot", lambda s: "%d" % s.slot),
 )
+_SHORT_MODES = {SEARCHING: "searching", FORM_FORMATION: "formation"}
 # columns expected to be equal on every drone (motion is per drone, slots differ by design)
 _SHARED_COLUMNS = ("mode", "ignore", "record", "auto", "radius", "centre")
 
@@ -252,16 +253,17 @@ def diverging_columns(uav_names, states):
 
 
 def format_state_table(uav_names, states, own=None, notes=None):
-    """A compact table, one row per drone; a differing shared column is marked `*` in the header and in the rows.
+    """A compact table (< 80 columns), one row per drone, the own one marked `>`; a differing shared column is marked
+    `*` in the header and in the rows.
 
     notes: uav -> short text appended to the row (e.g. the answer of a refused command).
     """
     notes = notes or {}
     diverging = set(diverging_columns(uav_names, states))
-    header = ["uav"] + [name + ("*" if name in diverging else "") for name, _ in _COLUMNS]
+    header = ["  uav"] + [name + ("*" if name in diverging else "") for name, _ in _COLUMNS]
     rows = []
     for uav in uav_names:
-        label = uav + (" (own)" if uav == own else "")
+        label = ("> " if uav == own else "  ") + uav
         state = states.get(uav)
         if state is None:
             rows.append([label, "no answer"] + [""] * (len(_COLUMNS) - 1))

@@ -46,10 +46,25 @@ def neighbour_bumps(w, neighbours, weight=25.0, width=4.0):
 class CostWeights:
     """Weights and widths of the terms (the original's values by default)."""
 
-    def __init__(self, smoothness=8.0, attraction=1.0, goal_depth=5.0, goal_width=25.0, obstacle_weight=25.0,
-                 obstacle_width=4.0, observation=0.0):
-        values = dict(smoothness=smoothness, attraction=attraction, goal_depth=goal_depth, goal_width=goal_width,
-                      obstacle_weight=obstacle_weight, obstacle_width=obstacle_width, observation=observation)
+    def __init__(
+        self,
+        smoothness=8.0,
+        attraction=1.0,
+        goal_depth=5.0,
+        goal_width=25.0,
+        obstacle_weight=25.0,
+        obstacle_width=4.0,
+        observation=0.0,
+    ):
+        values = dict(
+            smoothness=smoothness,
+            attraction=attraction,
+            goal_depth=goal_depth,
+            goal_width=goal_width,
+            obstacle_weight=obstacle_weight,
+            obstacle_width=obstacle_width,
+            observation=observation,
+        )
         for name, value in values.items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError("cost weight %s must be finite and >= 0, got %r" % (name, value))

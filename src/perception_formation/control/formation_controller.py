@@ -64,9 +64,22 @@ class TickResult:
 class FormationController:
     """Per-drone controller state: modes, searching phase, optimiser, hold point."""
 
-    def __init__(self, own_name, uav_names, optimizer, safety_filter, modes=None, search_circle=None,
-                 assignment="hungarian", angle_offset=0.0, search_formation_radius=4.0, formation_height=5.0,
-                 heading_mode="fixed", heading=0.0, observation_model=None):
+    def __init__(
+        self,
+        own_name,
+        uav_names,
+        optimizer,
+        safety_filter,
+        modes=None,
+        search_circle=None,
+        assignment="hungarian",
+        angle_offset=0.0,
+        search_formation_radius=4.0,
+        formation_height=5.0,
+        heading_mode="fixed",
+        heading=0.0,
+        observation_model=None,
+    ):
         if own_name not in uav_names:
             raise ValueError("own name %r is not in uav_names %r" % (own_name, uav_names))
         if assignment not in ASSIGNMENTS:
@@ -137,8 +150,9 @@ class FormationController:
             else:
                 self._hold_point = None
                 center = goal.centroid[:2]
-                res.formation_radius = goal.formation_radius if goal.formation_radius > 0 else \
-                    self.search_formation_radius
+                res.formation_radius = (
+                    goal.formation_radius if goal.formation_radius > 0 else self.search_formation_radius
+                )
                 slots = slot_positions(center, res.formation_radius, res.num_slots, self.angle_offset)
                 res.slot_index = self.assign_slot(own_xy, neighbours, slots)
                 res.slot_position = slots[res.slot_index] if res.slot_index >= 0 else center.copy()
@@ -151,8 +165,12 @@ class FormationController:
         else:
             self._hold_point = None
             self.search_phase = self.search_circle.agree(
-                self.search_phase, [(n.search_phase, n.age) for n in neighbours], modes.search_radius, dt,
-                modes.automatic)
+                self.search_phase,
+                [(n.search_phase, n.age) for n in neighbours],
+                modes.search_radius,
+                dt,
+                modes.automatic,
+            )
             center = self.search_circle.virtual_point(modes.search_center, modes.search_radius, self.search_phase)
             res.formation_radius = self.search_formation_radius
             slots = slot_positions(center, res.formation_radius, res.num_slots, self.angle_offset)

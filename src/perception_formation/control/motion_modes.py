@@ -51,15 +51,26 @@ class MotionModes:
 
     def key(self):
         """A value that changes whenever the state does (to publish on change)."""
-        return (self.mode, tuple(sorted(self.flags.items())), tuple(np.round(self.search_center, 9)),
-                round(self.search_radius, 9))
+        return (
+            self.mode,
+            tuple(sorted(self.flags.items())),
+            tuple(np.round(self.search_center, 9)),
+            round(self.search_radius, 9),
+        )
 
     def describe(self):
         """One line with the whole state (Trigger responses, logs)."""
         on = {True: "on", False: "off"}
         return "mode=%s motion=%s ignore=%s record=%s automatic=%s center=(%.2f, %.2f) radius=%.2f" % (
-            MODE_NAMES[self.mode], on[self.flags["motion"]], on[self.flags["ignore"]], on[self.flags["record"]],
-            on[self.flags["automatic"]], self.search_center[0], self.search_center[1], self.search_radius)
+            MODE_NAMES[self.mode],
+            on[self.flags["motion"]],
+            on[self.flags["ignore"]],
+            on[self.flags["record"]],
+            on[self.flags["automatic"]],
+            self.search_center[0],
+            self.search_center[1],
+            self.search_radius,
+        )
 
     # -- explicit commands -----------------------------------------------------------------------------------
     def set_mode(self, mode):
@@ -86,7 +97,10 @@ class MotionModes:
         if radius is not None:
             self.search_radius = float(radius)
         return True, "search circle centre (%.2f, %.2f) radius %.2f" % (
-            self.search_center[0], self.search_center[1], self.search_radius)
+            self.search_center[0],
+            self.search_center[1],
+            self.search_radius,
+        )
 
     # -- the original's toggles and steps -------------------------------------------------------------------
     def toggle_mode(self):

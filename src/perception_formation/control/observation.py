@@ -54,7 +54,7 @@ class ObservationModel:
         self.height = float(height)
         self.rotation = rotation_world_optical(float(heading))
         self.measure = measure
-        self.prior_information = np.eye(3) / prior_sigma ** 2
+        self.prior_information = np.eye(3) / prior_sigma**2
         self.softness_px = float(softness_px)
 
     # -- one camera, one object -----------------------------------------------------------------------------
@@ -89,10 +89,14 @@ class ObservationModel:
         dv = sensor.fy * dp[1] / depth
         dweight_du = weight * ((1 - su[0]) / k - (1 - su[1]) / k)
         dweight_dv = weight * ((1 - sv[0]) / k - (1 - sv[1]) / k)
-        jac = np.array([[depth / sensor.fx, 0.0, (u - sensor.cx) / sensor.fx],
-                        [0.0, depth / sensor.fy, (v - sensor.cy) / sensor.fy],
-                        [0.0, 0.0, 1.0]])
-        noise = np.diag([sensor.pixel_sigma ** 2, sensor.pixel_sigma ** 2, sensor.depth_sigma(depth) ** 2])
+        jac = np.array(
+            [
+                [depth / sensor.fx, 0.0, (u - sensor.cx) / sensor.fx],
+                [0.0, depth / sensor.fy, (v - sensor.cy) / sensor.fy],
+                [0.0, 0.0, 1.0],
+            ]
+        )
+        noise = np.diag([sensor.pixel_sigma**2, sensor.pixel_sigma**2, sensor.depth_sigma(depth) ** 2])
         dinfo_dpix = []
         for row, scale in ((0, sensor.fx), (1, sensor.fy)):
             djac = np.zeros((3, 3))

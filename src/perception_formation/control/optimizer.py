@@ -24,8 +24,17 @@ VARIANTS = ("irprop_plus", "legacy_v2")
 class FormationOptimizer:
     """Per-drone optimiser; keeps its step sizes (`deltas`) from one tick to the next."""
 
-    def __init__(self, variant="irprop_plus", iterations=25, weights=None, eta_plus=1.2, eta_minus=0.5,
-                 delta_max=1.0, delta_min=1e-6, delta0=0.5):
+    def __init__(
+        self,
+        variant="irprop_plus",
+        iterations=25,
+        weights=None,
+        eta_plus=1.2,
+        eta_minus=0.5,
+        delta_max=1.0,
+        delta_min=0.005,
+        delta0=0.5,
+    ):
         if variant not in VARIANTS:
             raise ValueError("variant must be one of %s, got %r" % (VARIANTS, variant))
         if not (isinstance(iterations, int) and iterations > 0):
@@ -88,8 +97,16 @@ class LegacyV2Optimiser:
         e1 = 0.0 if o1 is None else math.exp(-((x - o1[0]) ** 2 + (y - o1[1]) ** 2) / 4.0)
         e2 = 0.0 if o2 is None else math.exp(-((x - o2[0]) ** 2 + (y - o2[1]) ** 2) / 4.0)
         g = math.exp(-((x - goal[0]) ** 2 + (y - goal[1]) ** 2) / 25.0)
-        return (8 * (x - xp) ** 2 + 8 * (y - yp) ** 2 + (x - goal[0]) ** 2 + (y - goal[1]) ** 2 + 5
-                + 25 * e1 + 1 * e2 - 5 * g)
+        return (
+            8 * (x - xp) ** 2
+            + 8 * (y - yp) ** 2
+            + (x - goal[0]) ** 2
+            + (y - goal[1]) ** 2
+            + 5
+            + 25 * e1
+            + 1 * e2
+            - 5 * g
+        )
 
     @staticmethod
     def gradient(x, y, xp, yp, o1, o2, goal):
@@ -145,4 +162,3 @@ class LegacyV2Optimiser:
                 record.append((c, cost_prev, g_before, g_cur, w_before, w.copy(), branches))
             cost_prev = c
         return w
-

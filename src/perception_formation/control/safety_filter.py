@@ -45,8 +45,9 @@ class SafetyFilter:
         if not np.all(np.isfinite(cur)):
             return FilterResult(None, "current position %s is not finite" % _fmt(cur))
         if not (self.area.min_z <= cand[2] <= self.area.max_z):
-            return FilterResult(None, "height %.2f outside the safety band [%.2f, %.2f]"
-                                % (cand[2], self.area.min_z, self.area.max_z))
+            return FilterResult(
+                None, "height %.2f outside the safety band [%.2f, %.2f]" % (cand[2], self.area.min_z, self.area.max_z)
+            )
         reasons = []
         if not self.area.contains_xy(cand[0], cand[1]):
             x, y = self.area.project_xy(cand[0], cand[1])
@@ -55,16 +56,20 @@ class SafetyFilter:
         step = cand[:2] - cur[:2]
         length = float(np.linalg.norm(step))
         if length > self.max_step:
-            cand = np.array([cur[0] + step[0] * self.max_step / length, cur[1] + step[1] * self.max_step / length,
-                             cand[2]])
+            cand = np.array(
+                [cur[0] + step[0] * self.max_step / length, cur[1] + step[1] * self.max_step / length, cand[2]]
+            )
             reasons.append("step %.2f m shortened to %.2f m" % (length, self.max_step))
             if not self.area.contains_xy(cand[0], cand[1]):
                 return FilterResult(None, "shortened step leaves the safety area")
         for k, nb in enumerate(np.asarray(neighbours, dtype=float).reshape(-1, 2)):
             dist = float(np.linalg.norm(cand[:2] - nb))
             if dist < self.safety_distance and dist < float(np.linalg.norm(cur[:2] - nb)) - 1e-9:
-                return FilterResult(None, "candidate %s is %.2f m from neighbour %d at %s (safety distance %.2f m)"
-                                    % (_fmt(cand), dist, k, _fmt(nb), self.safety_distance))
+                return FilterResult(
+                    None,
+                    "candidate %s is %.2f m from neighbour %d at %s (safety distance %.2f m)"
+                    % (_fmt(cand), dist, k, _fmt(nb), self.safety_distance),
+                )
         return FilterResult(cand, "; ".join(reasons))
 
 

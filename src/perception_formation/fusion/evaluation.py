@@ -112,7 +112,7 @@ def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false
         seen = visible(i, t) if scenario == "objects" else one_target_visible(i, t)
         for color, o in seen:
             cov = detection_covariance(np.linalg.norm(o - p)) * (25.0 if i == 1 and scenario != "objects" else 1.0)
-            detections.append((color, rng.multivariate_normal(o, cov) + offsets[i], cov))
+            detections.append((color, o + rng.normal(0.0, np.sqrt(np.diag(cov))) + offsets[i], cov))
         if i == 0 and false_positive[0] <= t < false_positive[1] and rng.uniform() < 0.7:
             cov = detection_covariance(0.3)
             detections.append(("red", p - np.array([0.2, 0.0, 0.3]) + rng.normal(0.0, 0.02, 3), cov))

@@ -2,8 +2,8 @@
 
 Unlike the original (a nodelet whose onInit never returned and sent Trigger toggles), `initialize()` only loads the
 parameters and subscribes to the drones' states; the key loop runs in the main thread afterwards (`main()`). Every
-key reads the current states of all drones (`motion_optimizer/get_state`, falling back to a fresh
-`motion_optimizer/state` message), lets `control.commander_keys` compute one explicit target, sets it on every
+key reads the current states of all drones (`motion_optimizer/get_state`; a drone that does not answer is shown
+as such, never with an older state), lets `control.commander_keys` compute one explicit target, sets it on every
 drone through `set_mode` / `set_flag` / `set_search_circle` (calls in parallel, each with `service_timeout`) and
 prints a table of every drone's state with the differing columns marked. docs/commander.md describes its use.
 """
@@ -28,7 +28,6 @@ from perception_formation.control.commander_keys import (
     commands_for_setting,
     format_state_table,
 )
-from perception_formation.msg import MotionState
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.srv import (
     GetState,
@@ -50,7 +49,7 @@ _FLAG_IDS = {
 #: this drone's nodes that `q` stops (the components run alone or inside the manager pf_manager)
 OWN_NODES = ("blob_det", "sens_fuse", "motion_optimizer", "pf_manager")
 WARNINGS = (
-    "make sure the drones communicate and the centroid is recorded (r twice) before enabling motion",
+    "drones must communicate; record the centroid (r twice) before motion on",
     "turn IGNORE on when returning to searching",
     "turn RECORDING off before enabling motion",
 )
@@ -107,27 +106,7 @@ class ModeCommander(Component):
         self.service_timeout = self.param(
             "service_timeout", 2.0, kind=float, check=lambda v: v > 0, why="seconds per service call, > 0"
         )
-        self.state_max_age = self.param(
-            "state_max_age", 3.0, kind=float, check=lambda v: v > 0, why="seconds a state message stands for a drone"
-        )
-        self._latest = {}  # uav -> (receipt wall time, MotionState)
-        self._subs = [
-            rospy.Subscriber(
-                "/%s/motion_optimizer/state" % uav, MotionState, self._on_state, callback_args=uav, queue_size=1
-            )
-            for uav in self.uav_names
-        ]
         self.is_initialized = True
-
-    def shutdown(self):
-        for sub in self._subs:
-            sub.unregister()
-
-    def _on_state(self, msg, uav):
-        if not self.is_initialized:
-            return
-        with self.lock:
-            self._latest[uav] = (time.time(), msg)
 
     # -- service calls -----------------------------------------------------------------------------------------
     def _call_all(self, calls):
@@ -152,23 +131,11 @@ class ModeCommander(Component):
         return out
 
     def read_states(self):
-        """uav -> DroneState (get_state, else a state message younger than state_max_age) or None."""
+        """uav -> DroneState from get_state, None for a drone that did not answer."""
         answers = self._call_all(
             {uav: ("/%s/motion_optimizer/get_state" % uav, GetState, GetStateRequest()) for uav in self.uav_names}
         )
-        states = {}
-        now = time.time()
-        with self.lock:
-            latest = dict(self._latest)
-        for uav in self.uav_names:
-            response, _ = answers[uav]
-            if response is not None:
-                states[uav] = drone_state(response.state)
-            elif uav in latest and now - latest[uav][0] <= self.state_max_age:
-                states[uav] = drone_state(latest[uav][1])
-            else:
-                states[uav] = None
-        return states
+        return {uav: drone_state(answers[uav][0].state) if answers[uav][0] else None for uav in self.uav_names}
 
     def wait_for_drones(self, timeout):
         """Wait until every drone's get_state service exists; True when all appeared within timeout [s]."""
@@ -254,9 +221,7 @@ class ModeCommander(Component):
         print(format_state_table(self.uav_names, states, own=self.uav_name, notes=notes), flush=True)
 
     def print_guide(self):
-        lines = [
-            "ModeCommander of %s commanding %s. Keys (no Enter needed):" % (self.uav_name, ", ".join(self.uav_names))
-        ]
+        lines = ["ModeCommander of %s for %s. Keys, no Enter:" % (self.uav_name or "-", ", ".join(self.uav_names))]
         lines += ["  %-14s %s" % item for item in KEY_HELP]
         lines += ["WARNING: " + text for text in WARNINGS]
         print("\n".join(lines), flush=True)
@@ -352,7 +317,6 @@ def main(argv=None):
     except (ParamError, ValueError) as err:
         rospy.logfatal("[%s] refusing to start: %s", commander.name, err)
         return 2
-    rospy.on_shutdown(commander.shutdown)
     if args.wait > 0 and not commander.wait_for_drones(args.wait):
         print("not every drone of %s answered within %.1f s" % (commander.uav_names, args.wait), flush=True)
     if not scripted:

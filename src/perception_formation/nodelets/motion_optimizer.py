@@ -52,8 +52,12 @@ from perception_formation.srv import (
 
 WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
 ODOMETRY_TOPICS = {"1.0": "odometry/odom_main", "1.5": "estimation_manager/odom_main"}
-FLAG_IDS = {SetFlagRequest.FLAG_MOTION: "motion", SetFlagRequest.FLAG_IGNORE: "ignore",
-            SetFlagRequest.FLAG_RECORD: "record", SetFlagRequest.FLAG_AUTOMATIC: "automatic"}
+FLAG_IDS = {
+    SetFlagRequest.FLAG_MOTION: "motion",
+    SetFlagRequest.FLAG_IGNORE: "ignore",
+    SetFlagRequest.FLAG_RECORD: "record",
+    SetFlagRequest.FLAG_AUTOMATIC: "automatic",
+}
 #: detections closer than this [m] are taken for the same object in the observation term's object memory
 OBJECT_MERGE_DISTANCE = 0.5
 _WARN = 5.0
@@ -95,8 +99,11 @@ class _ReferenceSender:
         with self._cond:
             busy, proxy = self._busy_since, self._proxy
         if busy is not None and time.monotonic() - busy > self.timeout:
-            rospy.logwarn_throttle(_WARN, "[%s] %s did not answer within %.2f s; closing the connection"
-                                   % (self.log_name, self.service_name, self.timeout))
+            rospy.logwarn_throttle(
+                _WARN,
+                "[%s] %s did not answer within %.2f s; closing the connection"
+                % (self.log_name, self.service_name, self.timeout),
+            )
             if proxy is not None:
                 proxy.close()
 
@@ -123,12 +130,14 @@ class _ReferenceSender:
                 response = proxy(request)
                 self.accepted = bool(response.success)
                 if not response.success:
-                    rospy.logwarn_throttle(_WARN, "[%s] control manager refused the reference: %s"
-                                           % (self.log_name, response.message))
+                    rospy.logwarn_throttle(
+                        _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
+                    )
             except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
                 self.accepted = False
-                rospy.logwarn_throttle(_WARN, "[%s] calling %s failed (retrying next tick): %s"
-                                       % (self.log_name, self.service_name, err))
+                rospy.logwarn_throttle(
+                    _WARN, "[%s] calling %s failed (retrying next tick): %s" % (self.log_name, self.service_name, err)
+                )
                 proxy.close()
                 with self._cond:
                     self._proxy = None
@@ -153,30 +162,49 @@ class MotionOptimizer(Component):
         default_uav = self.namespace.strip("/").split("/")[0]
         self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
         uav_names = self.global_param("uav_names")
-        if (not isinstance(uav_names, list) or not uav_names or not all(isinstance(n, str) and n for n in uav_names)
-                or len(set(uav_names)) != len(uav_names)):
+        if (
+            not isinstance(uav_names, list)
+            or not uav_names
+            or not all(isinstance(n, str) and n for n in uav_names)
+            or len(set(uav_names)) != len(uav_names)
+        ):
             raise ParamError("parameter uav_names must be a list of distinct non-empty names, got %r" % (uav_names,))
         if self.uav_name not in uav_names:
-            raise ParamError("parameter %s = %r is not in uav_names %r" % (self.private("uav_name"), self.uav_name,
-                                                                           uav_names))
+            raise ParamError(
+                "parameter %s = %r is not in uav_names %r" % (self.private("uav_name"), self.uav_name, uav_names)
+            )
         self.uav_names = sorted(uav_names)
-        profile = self.param("mrs_profile", "1.0", kind=str, check=lambda p: p in WORLD_FRAMES,
-                             why="one of %s" % ", ".join(sorted(WORLD_FRAMES)))
+        profile = self.param(
+            "mrs_profile",
+            "1.0",
+            kind=str,
+            check=lambda p: p in WORLD_FRAMES,
+            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
+        )
         self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[profile])
         self.odometry_topic = self.relative(ODOMETRY_TOPICS[profile])
 
-        variant = self.param("variant", "irprop_plus", kind=str, check=lambda v: v in VARIANTS,
-                             why="one of %s" % ", ".join(VARIANTS))
-        self.control_rate = self.param("rate/control", 5.0, kind=float, check=lambda r: 0 < r <= 100,
-                                       why="[Hz] in (0, 100]")
-        self.state_rate = self.param("rate/state", 1.0, kind=float, check=lambda r: 0 < r <= 100,
-                                     why="[Hz] in (0, 100]")
+        variant = self.param(
+            "variant", "irprop_plus", kind=str, check=lambda v: v in VARIANTS, why="one of %s" % ", ".join(VARIANTS)
+        )
+        self.control_rate = self.param(
+            "rate/control", 5.0, kind=float, check=lambda r: 0 < r <= 100, why="[Hz] in (0, 100]"
+        )
+        self.state_rate = self.param(
+            "rate/state", 1.0, kind=float, check=lambda r: 0 < r <= 100, why="[Hz] in (0, 100]"
+        )
         height = self._positive("formation_height", 5.0, "[m] > 0")
-        heading_mode = self.param("heading_mode", "fixed", kind=str, check=lambda m: m in HEADING_MODES,
-                                  why="one of %s" % ", ".join(HEADING_MODES))
+        heading_mode = self.param(
+            "heading_mode",
+            "fixed",
+            kind=str,
+            check=lambda m: m in HEADING_MODES,
+            why="one of %s" % ", ".join(HEADING_MODES),
+        )
         heading = self.param("heading", 0.0, kind=float)
-        self.reference_output = self.param("reference_output", "service", kind=str,
-                                           check=lambda o: o in ("service", "topic"), why="service or topic")
+        self.reference_output = self.param(
+            "reference_output", "service", kind=str, check=lambda o: o in ("service", "topic"), why="service or topic"
+        )
         self.reference_timeout = self._positive("reference_timeout", 0.5, "[s] > 0")
         self.claim_timeout = self._positive("claim_timeout", 2.0, "[s] > 0")
         self.goal_timeout = self._positive("goal_timeout", 3.0, "[s] > 0")
@@ -184,27 +212,36 @@ class MotionOptimizer(Component):
         self.detections_timeout = self._positive("detections_timeout", 1.0, "[s] > 0")
 
         iterations = self.param("optimisation/steps", 25, kind=int, check=lambda n: n > 0, why="iterations > 0")
-        rprop = dict(eta_plus=self.param("optimisation/eta_plus", 1.2, kind=float),
-                     eta_minus=self.param("optimisation/eta_minus", 0.5, kind=float),
-                     delta_max=self.param("optimisation/delta_max", 1.0, kind=float),
-                     delta_min=self.param("optimisation/delta_min", 1e-6, kind=float),
-                     delta0=self.param("optimisation/delta0", 0.5, kind=float))
+        rprop = dict(
+            eta_plus=self.param("optimisation/eta_plus", 1.2, kind=float),
+            eta_minus=self.param("optimisation/eta_minus", 0.5, kind=float),
+            delta_max=self.param("optimisation/delta_max", 1.0, kind=float),
+            delta_min=self.param("optimisation/delta_min", 0.005, kind=float),
+            delta0=self.param("optimisation/delta0", 0.5, kind=float),
+        )
         try:
             IRpropPlus(2, **rprop)
         except ValueError as err:
             raise ParamError("parameters %s/* are refused: %s" % (self.private("optimisation"), err))
-        weights = dict(smoothness=self._nonnegative("cost/smoothness_weight", 8.0),
-                       attraction=self._nonnegative("cost/attraction_weight", 1.0),
-                       goal_depth=self._nonnegative("cost/goal_depth", 5.0),
-                       goal_width=self._positive("cost/goal_width", 25.0, "[m^2] > 0"),
-                       obstacle_weight=self._nonnegative("cost/obstacle_weight", 25.0),
-                       obstacle_width=self._positive("cost/obstacle_width", 4.0, "[m^2] > 0"),
-                       observation=self._nonnegative("observation/weight", 0.0, ">= 0 (0 = observation term off)"))
+        weights = dict(
+            smoothness=self._nonnegative("cost/smoothness_weight", 8.0),
+            attraction=self._nonnegative("cost/attraction_weight", 1.0),
+            goal_depth=self._nonnegative("cost/goal_depth", 5.0),
+            goal_width=self._positive("cost/goal_width", 25.0, "[m^2] > 0"),
+            obstacle_weight=self._nonnegative("cost/obstacle_weight", 25.0),
+            obstacle_width=self._positive("cost/obstacle_width", 4.0, "[m^2] > 0"),
+            observation=self._nonnegative("observation/weight", 0.0, ">= 0 (0 = observation term off)"),
+        )
         optimizer = FormationOptimizer(variant=variant, iterations=iterations, weights=CostWeights(**weights), **rprop)
 
         observation_model = None
-        measure = self.param("observation/measure", "logdet", kind=str, check=lambda m: m in MEASURES,
-                             why="one of %s" % ", ".join(MEASURES))
+        measure = self.param(
+            "observation/measure",
+            "logdet",
+            kind=str,
+            check=lambda m: m in MEASURES,
+            why="one of %s" % ", ".join(MEASURES),
+        )
         prior_sigma = self._positive("observation/prior_sigma", 1.0, "[m] > 0")
         softness = self._nonnegative("observation/softness_px", 20.0, "[px] >= 0")
         self.object_memory = self._positive("observation/object_memory", 10.0, "[s] > 0")
@@ -216,32 +253,51 @@ class MotionOptimizer(Component):
                 self._positive("observation/camera/fx", default.fx, "[px] > 0"),
                 self._positive("observation/camera/fy", default.fy, "[px] > 0"),
                 self.param("observation/camera/cx", default.cx, kind=float),
-                self.param("observation/camera/cy", default.cy, kind=float), width, img_height,
+                self.param("observation/camera/cy", default.cy, kind=float),
+                width,
+                img_height,
                 pixel_sigma=self._positive("observation/camera/pixel_sigma", 1.0, "[px] > 0"),
                 depth_sigma0=self._nonnegative("observation/camera/depth_sigma0", 0.005, "[m] >= 0"),
-                depth_sigma_k=self._nonnegative("observation/camera/depth_sigma_k", 0.002, "[1/m] >= 0"))
+                depth_sigma_k=self._nonnegative("observation/camera/depth_sigma_k", 0.002, "[1/m] >= 0"),
+            )
         except ValueError as err:
             raise ParamError("parameters %s/* are refused: %s" % (self.private("observation/camera"), err))
         if weights["observation"] > 0:
             observation_model = ObservationModel(sensor, height, heading, measure, prior_sigma, softness)
 
-        assignment = self.param("formation/assignment", "hungarian", kind=str, check=lambda a: a in ASSIGNMENTS,
-                                why="one of %s" % ", ".join(ASSIGNMENTS))
+        assignment = self.param(
+            "formation/assignment",
+            "hungarian",
+            kind=str,
+            check=lambda a: a in ASSIGNMENTS,
+            why="one of %s" % ", ".join(ASSIGNMENTS),
+        )
         angle_offset = self.param("formation/angle_offset", 0.0, kind=float)
         search_formation_radius = self._positive("search_circle/formation_radius", 4.0, "[m] > 0")
         min_radius = self._positive("search_circle/min_radius", 1.0, "[m] > 0")
-        max_radius = self.param("search_circle/max_radius", 20.0, kind=float, check=lambda r: r >= min_radius,
-                                why="[m] >= min_radius")
-        radius = self.param("search_circle/radius", 2.0, kind=float, check=lambda r: min_radius <= r <= max_radius,
-                            why="[m] in [min_radius, max_radius]")
-        center = self.param("search_circle/center", [0.0, 0.0], kind=list,
-                            check=lambda c: len(c) == 2 and all(isinstance(v, (int, float)) and _finite(v) for v in c),
-                            why="[x, y] in metres")
+        max_radius = self.param(
+            "search_circle/max_radius", 20.0, kind=float, check=lambda r: r >= min_radius, why="[m] >= min_radius"
+        )
+        radius = self.param(
+            "search_circle/radius",
+            2.0,
+            kind=float,
+            check=lambda r: min_radius <= r <= max_radius,
+            why="[m] in [min_radius, max_radius]",
+        )
+        center = self.param(
+            "search_circle/center",
+            [0.0, 0.0],
+            kind=list,
+            check=lambda c: len(c) == 2 and all(isinstance(v, (int, float)) and _finite(v) for v in c),
+            why="[x, y] in metres",
+        )
         speed = self._nonnegative("search_circle/linear_speed", 0.222, "[m/s] >= 0")
         modes = motion_modes.MotionModes(radius, min_radius, max_radius, center)
 
-        polygon = self.param("safety_area/polygon", [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0],
-                                                     [-125.0, 125.0]], kind=list)
+        polygon = self.param(
+            "safety_area/polygon", [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]], kind=list
+        )
         min_z = self.param("safety_area/min_z", 0.5, kind=float)
         max_z = self.param("safety_area/max_z", 20.0, kind=float)
         try:
@@ -249,23 +305,37 @@ class MotionOptimizer(Component):
         except (ValueError, TypeError) as err:
             raise ParamError("parameters %s/* are refused: %s" % (self.private("safety_area"), err))
         if not area.min_z <= height <= area.max_z:
-            raise ParamError("parameter %s = %r is outside the safety area's height band [%r, %r]"
-                             % (self.private("formation_height"), height, area.min_z, area.max_z))
-        safety = SafetyFilter(area, self._nonnegative("safety_distance", 1.5, "[m] >= 0"),
-                              self._positive("max_step", 3.0, "[m] > 0"))
+            raise ParamError(
+                "parameter %s = %r is outside the safety area's height band [%r, %r]"
+                % (self.private("formation_height"), height, area.min_z, area.max_z)
+            )
+        safety = SafetyFilter(
+            area, self._nonnegative("safety_distance", 1.5, "[m] >= 0"), self._positive("max_step", 3.0, "[m] > 0")
+        )
         self.controller = FormationController(
-            self.uav_name, self.uav_names, optimizer, safety, modes=modes, search_circle=SearchCircle(speed),
-            assignment=assignment, angle_offset=angle_offset, search_formation_radius=search_formation_radius,
-            formation_height=height, heading_mode=heading_mode, heading=heading, observation_model=observation_model)
+            self.uav_name,
+            self.uav_names,
+            optimizer,
+            safety,
+            modes=modes,
+            search_circle=SearchCircle(speed),
+            assignment=assignment,
+            angle_offset=angle_offset,
+            search_formation_radius=search_formation_radius,
+            formation_height=height,
+            heading_mode=heading_mode,
+            heading=heading,
+            observation_model=observation_model,
+        )
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def initialize(self):
         self._load_params()
-        self.odometry = None          # (x, y, z), receive time
-        self.goal = None              # Goal, receive time
-        self.detections = None        # (K x 3), receive time
-        self.objects = []             # [(position, receive time)] memory for the observation term
-        self.claims = {}              # name -> (FormationClaim, receive time)
+        self.odometry = None  # (x, y, z), receive time
+        self.goal = None  # Goal, receive time
+        self.detections = None  # (K x 3), receive time
+        self.objects = []  # [(position, receive time)] memory for the observation term
+        self.claims = {}  # name -> (FormationClaim, receive time)
         self.last_tick = None
         self.last_result = None
         self.last_reference = None
@@ -289,8 +359,15 @@ class MotionOptimizer(Component):
         ]
         for other in self.uav_names:
             if other != self.uav_name:
-                self.subscribers.append(rospy.Subscriber("/%s/motion_optimizer/claim" % other, FormationClaim,
-                                                         self._on_claim, callback_args=other, queue_size=1))
+                self.subscribers.append(
+                    rospy.Subscriber(
+                        "/%s/motion_optimizer/claim" % other,
+                        FormationClaim,
+                        self._on_claim,
+                        callback_args=other,
+                        queue_size=1,
+                    )
+                )
         self.services = [
             rospy.Service(self.private("set_mode"), SetMode, self._srv_set_mode),
             rospy.Service(self.private("set_flag"), SetFlag, self._srv_set_flag),
@@ -355,11 +432,17 @@ class MotionOptimizer(Component):
         if not self.is_initialized:
             return
         if msg.header.frame_id and msg.header.frame_id.split("/")[-1] != self.world_frame.split("/")[-1]:
-            rospy.logwarn_throttle(_WARN, "[%s] dropping detections in frame %r (expected %s)"
-                                   % (self.name, msg.header.frame_id, self.world_frame))
+            rospy.logwarn_throttle(
+                _WARN,
+                "[%s] dropping detections in frame %r (expected %s)"
+                % (self.name, msg.header.frame_id, self.world_frame),
+            )
             return
-        points = [(d.position.x, d.position.y, d.position.z) for d in msg.detections
-                  if _finite(d.position.x, d.position.y, d.position.z)]
+        points = [
+            (d.position.x, d.position.y, d.position.z)
+            for d in msg.detections
+            if _finite(d.position.x, d.position.y, d.position.z)
+        ]
         now = rospy.get_time()
         with self.lock:
             self.detections = (np.array(points).reshape(-1, 3), now)
@@ -404,15 +487,19 @@ class MotionOptimizer(Component):
         with self.lock:
             now = rospy.get_time()
             if self.odometry is None or now - self.odometry[1] > self.odometry_timeout:
-                rospy.logwarn_throttle(_WARN, "[%s] no fresh odometry on %s: not controlling"
-                                       % (self.name, self.odometry_topic))
+                rospy.logwarn_throttle(
+                    _WARN, "[%s] no fresh odometry on %s: not controlling" % (self.name, self.odometry_topic)
+                )
                 return
             own = self.odometry[0]
             dt = 1.0 / self.control_rate if self.last_tick is None else min(1.0, max(0.0, now - self.last_tick))
             self.last_tick = now
             goal = self.goal[0] if self.goal is not None and now - self.goal[1] <= self.goal_timeout else None
-            dets = self.detections[0] if (self.detections is not None
-                                          and now - self.detections[1] <= self.detections_timeout) else []
+            dets = (
+                self.detections[0]
+                if (self.detections is not None and now - self.detections[1] <= self.detections_timeout)
+                else []
+            )
             self.objects = [(p, t) for p, t in self.objects if now - t <= self.object_memory]
             objects = [p for p, _ in self.objects]
             result = self.controller.tick(own, self._fresh_neighbours(now), goal, dets, dt, objects)
@@ -479,12 +566,16 @@ class MotionOptimizer(Component):
         msg.search_radius = modes.search_radius
         res = self.last_result
         msg.slot_index = res.slot_index if res is not None else -1
-        goal = None if res is None or res.goal_point is None else (res.goal_point[0], res.goal_point[1],
-                                                                     self.controller.formation_height)
+        goal = (
+            None
+            if res is None or res.goal_point is None
+            else (res.goal_point[0], res.goal_point[1], self.controller.formation_height)
+        )
         msg.goal = _point(goal)
         msg.last_reference = _point(self.last_reference)
-        msg.last_reference_accepted = self.sender.accepted if self.sender is not None else \
-            self.last_reference is not None
+        msg.last_reference_accepted = (
+            self.sender.accepted if self.sender is not None else self.last_reference is not None
+        )
         msg.cost = res.cost if res is not None else _NAN
         msg.cost_term_names = list(res.term_names) if res is not None else list(TERM_NAMES)
         msg.cost_terms = list(res.term_values) if res is not None else [0.0] * len(TERM_NAMES)
@@ -535,4 +626,5 @@ class MotionOptimizer(Component):
         def handle(_req):
             ok, message, _, description = self._command(command)
             return TriggerResponse(success=ok, message="%s; %s" % (message, description))
+
         return handle

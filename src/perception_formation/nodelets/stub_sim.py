@@ -71,8 +71,11 @@ def _quaternion(rot):
 
 
 def _is_color(value):
-    return (isinstance(value, list) and len(value) == 3
-            and all(isinstance(c, (int, float)) and not isinstance(c, bool) and 0.0 <= c <= 1.0 for c in value))
+    return (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(c, (int, float)) and not isinstance(c, bool) and 0.0 <= c <= 1.0 for c in value)
+    )
 
 
 class _DroneWire:
@@ -85,11 +88,11 @@ class _DroneWire:
         self.optical_frame = name + "/rgbd_down/color_optical"
         odom_topic = "estimation_manager/odom_main" if profile == "1.5" else "odometry/odom_main"
         self.odom_pub = rospy.Publisher("/%s/%s" % (name, odom_topic), Odometry, queue_size=10)
-        self.slow_odom_pub = (rospy.Publisher("/%s/odometry/slow_odom" % name, Odometry, queue_size=10)
-                              if profile == "1.0" else None)
+        self.slow_odom_pub = (
+            rospy.Publisher("/%s/odometry/slow_odom" % name, Odometry, queue_size=10) if profile == "1.0" else None
+        )
         self.image_pub = rospy.Publisher("/%s/rgbd_down/color/image_raw" % name, Image, queue_size=2)
-        self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image,
-                                         queue_size=2)
+        self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image, queue_size=2)
         self.info_pub = rospy.Publisher("/%s/rgbd_down/color/camera_info" % name, CameraInfo, queue_size=2)
 
 
@@ -100,8 +103,12 @@ class StubSim(Component):
 
     def initialize(self):
         uav_names = self.global_param("uav_names")
-        if not (isinstance(uav_names, list) and uav_names and all(isinstance(n, str) and n for n in uav_names)
-                and len(set(uav_names)) == len(uav_names)):
+        if not (
+            isinstance(uav_names, list)
+            and uav_names
+            and all(isinstance(n, str) and n for n in uav_names)
+            and len(set(uav_names)) == len(uav_names)
+        ):
             raise ParamError("parameter uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
         world_name = self.param("world", kind=str, why="a world yaml path or a name in config/worlds")
         try:
@@ -109,37 +116,55 @@ class StubSim(Component):
         except (ValueError, OSError) as err:
             raise ParamError("parameter %s: %s" % (self.private("world"), err))
         if len(self.world.spawns) < len(uav_names):
-            raise ParamError("parameter %s: world %s has %d spawns for %d drones" % (
-                self.private("world"), self.world.name, len(self.world.spawns), len(uav_names)))
-        profile = self.param("mrs_profile", "1.0", kind=str, check=lambda v: v in ORIGIN_FRAMES,
-                             why="one of %s" % ", ".join(sorted(ORIGIN_FRAMES)))
-        self.rtf = self.param("real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0,
-                              why="in [0.01, 100]")
+            raise ParamError(
+                "parameter %s: world %s has %d spawns for %d drones"
+                % (self.private("world"), self.world.name, len(self.world.spawns), len(uav_names))
+            )
+        profile = self.param(
+            "mrs_profile",
+            "1.0",
+            kind=str,
+            check=lambda v: v in ORIGIN_FRAMES,
+            why="one of %s" % ", ".join(sorted(ORIGIN_FRAMES)),
+        )
+        self.rtf = self.param(
+            "real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0, why="in [0.01, 100]"
+        )
         self.publish_clock = self.param("publish_clock", True, kind=bool)
         if not self.publish_clock and self.rtf != 1.0:
-            raise ParamError("parameter %s must be 1.0 when publish_clock is false (stamps follow the wall clock)"
-                             % self.private("real_time_factor"))
-        constraints = self.param("constraints", "medium", kind=str, check=lambda v: v in CONSTRAINTS,
-                                 why="one of %s" % ", ".join(CONSTRAINTS))
+            raise ParamError(
+                "parameter %s must be 1.0 when publish_clock is false (stamps follow the wall clock)"
+                % self.private("real_time_factor")
+            )
+        constraints = self.param(
+            "constraints",
+            "medium",
+            kind=str,
+            check=lambda v: v in CONSTRAINTS,
+            why="one of %s" % ", ".join(CONSTRAINTS),
+        )
         width = self.param("camera/width", 640, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
         height = self.param("camera/height", 480, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
-        camera_rate = self.param("camera/rate", 30.0, kind=float, check=lambda v: 0 < v <= PHYSICS_RATE,
-                                 why="in (0, %g] Hz" % PHYSICS_RATE)
+        camera_rate = self.param(
+            "camera/rate", 30.0, kind=float, check=lambda v: 0 < v <= PHYSICS_RATE, why="in (0, %g] Hz" % PHYSICS_RATE
+        )
         default_sensor = RGBDSensorModel.realsense_d435(width, height)
         nonneg = dict(kind=float, check=lambda v: v >= 0.0, why=">= 0")
         image_sigma = self.param("noise/image_sigma", 2.0, **nonneg)
         depth_sigma0 = self.param("noise/depth_sigma0", default_sensor.depth_sigma0, **nonneg)
         depth_sigma_k = self.param("noise/depth_sigma_k", default_sensor.depth_sigma_k, **nonneg)
-        missing = self.param("noise/missing_depth_fraction", 0.01, kind=float, check=lambda v: 0.0 <= v < 1.0,
-                             why="in [0, 1)")
+        missing = self.param(
+            "noise/missing_depth_fraction", 0.01, kind=float, check=lambda v: 0.0 <= v < 1.0, why="in [0, 1)"
+        )
         wind_sigma = self.param("wind/sigma", 0.0, **nonneg)
         wind_tau = self.param("wind/tau", 2.0, kind=float, check=lambda v: v > 0.0, why="> 0 s")
         collision = self.param("collision_distance", 1.0, kind=float, check=lambda v: v > 0.0, why="> 0 m")
         in_fleet = dict(kind=str, check=lambda v: v == "" or v in uav_names, why="'' or one of uav_names")
         faults = Faults(
             false_positive_uav=self.param("fault/false_positive_uav", "", **in_fleet),
-            false_positive_color=self.param("fault/false_positive_color", [1.0, 0.0, 0.0], kind=list,
-                                            check=_is_color, why="[r, g, b] in [0, 1]"),
+            false_positive_color=self.param(
+                "fault/false_positive_color", [1.0, 0.0, 0.0], kind=list, check=_is_color, why="[r, g, b] in [0, 1]"
+            ),
             camera_stop_uav=self.param("fault/camera_stop_uav", "", **in_fleet),
             camera_stop_time=self.param("fault/camera_stop_time", 0.0, **nonneg),
             drone_fail_uav=self.param("fault/drone_fail_uav", "", **in_fleet),
@@ -149,12 +174,23 @@ class StubSim(Component):
         seed = self.param("seed", 0, kind=int)
 
         cv2.setNumThreads(1)
-        self.sensor = RGBDSensorModel.realsense_d435(width, height, depth_sigma0=depth_sigma0,
-                                                     depth_sigma_k=depth_sigma_k)
-        self.renderer = RGBDRenderer(self.world, self.sensor, image_sigma, depth_sigma0, depth_sigma_k, missing,
-                                     seed)
-        self.sim = Simulation(self.world, uav_names, profile, constraints, PHYSICS_RATE, camera_rate, faults,
-                              wind_sigma, wind_tau, collision, seed)
+        self.sensor = RGBDSensorModel.realsense_d435(
+            width, height, depth_sigma0=depth_sigma0, depth_sigma_k=depth_sigma_k
+        )
+        self.renderer = RGBDRenderer(self.world, self.sensor, image_sigma, depth_sigma0, depth_sigma_k, missing, seed)
+        self.sim = Simulation(
+            self.world,
+            uav_names,
+            profile,
+            constraints,
+            PHYSICS_RATE,
+            camera_rate,
+            faults,
+            wind_sigma,
+            wind_tau,
+            collision,
+            seed,
+        )
         self.origin_frame = ORIGIN_FRAMES[profile]
         self.wires = {n: _DroneWire(n, "%s/%s" % (n, self.origin_frame), profile) for n in uav_names}
         self.camera_info = self._camera_info_template()
@@ -223,11 +259,11 @@ class StubSim(Component):
             p.pose.position.x, p.pose.position.y, p.pose.position.z = (float(v) for v in obj.top_center)
             p.pose.orientation.w = 1.0
             poses.poses.append(p)
-        self.objects_pub = rospy.Publisher(self.private("ground_truth/objects"), MarkerArray, queue_size=1,
-                                           latch=True)
+        self.objects_pub = rospy.Publisher(self.private("ground_truth/objects"), MarkerArray, queue_size=1, latch=True)
         self.objects_pub.publish(markers)
-        self.object_poses_pub = rospy.Publisher(self.private("ground_truth/object_poses"),
-                                                PoseWithCovarianceArrayStamped, queue_size=1, latch=True)
+        self.object_poses_pub = rospy.Publisher(
+            self.private("ground_truth/object_poses"), PoseWithCovarianceArrayStamped, queue_size=1, latch=True
+        )
         self.object_poses_pub.publish(poses)
         description = self.world.to_dict()
         description["uav_names"] = [d.name for d in self.sim.drones]
@@ -258,16 +294,20 @@ class StubSim(Component):
 
         def reference_srv(req):
             with self.lock:
-                ok, msg = answer("reference", self.sim.reference(name, req.header.frame_id, _point(req.reference),
-                                                                 req.reference.heading))
+                ok, msg = answer(
+                    "reference",
+                    self.sim.reference(name, req.header.frame_id, _point(req.reference), req.reference.heading),
+                )
             return ReferenceStampedSrvResponse(success=ok, message=msg)
 
         def reference_topic(msg):
             if not self.is_initialized:
                 return
             with self.lock:
-                answer("reference (topic)", self.sim.reference(name, msg.header.frame_id, _point(msg.reference),
-                                                               msg.reference.heading))
+                answer(
+                    "reference (topic)",
+                    self.sim.reference(name, msg.header.frame_id, _point(msg.reference), msg.reference.heading),
+                )
 
         def goto_srv(req):
             with self.lock:
@@ -297,8 +337,9 @@ class StubSim(Component):
             rospy.Service(base + "/uav_manager/takeoff", Trigger, takeoff_srv),
             rospy.Service(base + "/uav_manager/land", Trigger, land_srv),
         ]
-        self._subscribers.append(rospy.Subscriber(base + "/control_manager/reference", ReferenceStamped,
-                                                  reference_topic, queue_size=10))
+        self._subscribers.append(
+            rospy.Subscriber(base + "/control_manager/reference", ReferenceStamped, reference_topic, queue_size=10)
+        )
 
     # -- the loop ------------------------------------------------------------------------------------------------
     def _stamp(self, sim_time):
@@ -326,9 +367,12 @@ class StubSim(Component):
             if now - rtf_wall >= RTF_WINDOW:
                 achieved = (self.sim.time - rtf_sim) / (now - rtf_wall)
                 self.rtf_pub.publish(Float64(data=achieved))
-                if achieved < 0.9 * self.rtf:
-                    rospy.logwarn_throttle(10.0, "[%s] cannot keep up: real-time factor %.2f of %.2f requested"
-                                           % (self.name, achieved, self.rtf))
+                if achieved < 0.9 * self.rtf and rtf_sim > 0.0:  # the first window holds the start-up
+                    rospy.logwarn_throttle(
+                        10.0,
+                        "[%s] cannot keep up: real-time factor %.2f of %.2f requested"
+                        % (self.name, achieved, self.rtf),
+                    )
                 rtf_wall, rtf_sim = now, self.sim.time
             wait = (self.sim.time + dt - sim_base) / self.rtf - (time.monotonic() - self.wall_base)
             if wait > 0:
@@ -342,8 +386,17 @@ class StubSim(Component):
         with self.lock:
             collisions = self.sim.step()
             sim_time = self.sim.time
-            states = [(d, d.body.true_position(), d.body.true_rotation(), d.body.true_velocity(),
-                       d.body.heading_rate, d.failed) for d in self.sim.drones]
+            states = [
+                (
+                    d,
+                    d.body.true_position(),
+                    d.body.true_rotation(),
+                    d.body.true_velocity(),
+                    d.body.heading_rate,
+                    d.failed,
+                )
+                for d in self.sim.drones
+            ]
         stamp = self._stamp(sim_time)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
@@ -379,10 +432,11 @@ class StubSim(Component):
         if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
             self._publish_ground_truth(stamp, states)
         for a, b, dist in collisions:
-            rospy.logwarn("[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
-                          % (self.name, a, b, dist, self.sim.collision_distance))
-            self.collision_pub.publish(String(data=json.dumps(
-                {"time": sim_time, "uavs": [a, b], "distance": dist})))
+            rospy.logwarn(
+                "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
+                % (self.name, a, b, dist, self.sim.collision_distance)
+            )
+            self.collision_pub.publish(String(data=json.dumps({"time": sim_time, "uavs": [a, b], "distance": dist})))
 
     def _publish_ground_truth(self, stamp, states):
         msg = PoseArray()
@@ -407,8 +461,9 @@ class StubSim(Component):
         image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
         image.header.stamp = stamp
         image.header.frame_id = wire.optical_frame
-        depth_msg = Image(height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w,
-                          data=depth.astype("<u2").tobytes())
+        depth_msg = Image(
+            height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w, data=depth.astype("<u2").tobytes()
+        )
         depth_msg.header = image.header
         info = self.camera_info
         info.header = image.header

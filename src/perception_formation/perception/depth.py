@@ -6,6 +6,8 @@ blob's bounding box is touched, so the cost does not grow with the image); 0 (16
 invalid, as are values outside the sensor's range; a blob with too few valid pixels has no depth and is dropped.
 """
 
+import math
+
 import cv2
 import numpy as np
 
@@ -43,11 +45,12 @@ def blob_depth(depth, encoding, contour, bbox, min_valid_fraction=0.3, min_depth
         return None
     scale = DEPTH_SCALE[encoding]
     if encoding == "16UC1":  # compare in raw millimetres: no conversion of every pixel
-        lo = max(1, int(np.ceil(min_depth / scale)))
-        hi = int(np.floor(max_depth / scale)) if np.isfinite(max_depth) else np.iinfo(np.uint16).max
+        lo = max(1, int(math.ceil(min_depth / scale)))
+        hi = int(math.floor(max_depth / scale)) if math.isfinite(max_depth) else 65535
         valid = values[(values >= lo) & (values <= hi)]
-    else:  # NaN fails every comparison; inf fails the finiteness test
-        valid = values[(values > 0) & (values >= min_depth) & (values <= max_depth) & np.isfinite(values)]
+    else:  # NaN and inf first (comparing NaN warns on old numpy)
+        valid = values[np.isfinite(values)]
+        valid = valid[(valid > 0) & (valid >= min_depth) & (valid <= max_depth)]
     if valid.size == 0 or valid.size < min_valid_fraction * values.size:
         return None
     return _median(valid) * scale

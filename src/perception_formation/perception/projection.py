@@ -130,14 +130,14 @@ class RGBDCamera:
         """
         m = self.model
         depth = np.asarray(depth, dtype=float)
-        n = depth.size
-        jac = np.zeros((n, 3, 3))
-        jac[:, 0, 0] = depth / m.fx
-        jac[:, 1, 1] = depth / m.fy
-        jac[:, 0, 2] = xn
-        jac[:, 1, 2] = yn
-        jac[:, 2, 2] = 1.0
-        noise = np.array([m.pixel_sigma**2, m.pixel_sigma**2, 0.0]) * np.ones((n, 1))
-        noise[:, 2] = m.depth_sigma(depth) ** 2
-        full = rotation @ jac  # R J
-        return np.einsum("nij,nj,nkj->nik", full, noise, full)
+        sd = m.depth_sigma(depth)
+        # J diag(sp, sp, sd): then C = (J S)(J S)^T and the world covariance is (R J S)(R J S)^T
+        js = np.zeros((depth.size, 3, 3))
+        js[:, 0, 0] = depth * (m.pixel_sigma / m.fx)
+        js[:, 1, 1] = depth * (m.pixel_sigma / m.fy)
+        js[:, 0, 2] = xn * sd
+        js[:, 1, 2] = yn * sd
+        js[:, 2, 2] = sd
+        a = rotation @ js
+        cov = a @ a.transpose(0, 2, 1)
+        return 0.5 * (cov + cov.transpose(0, 2, 1))  # exactly symmetric, as the model's

@@ -244,6 +244,3 @@ class Multirotor:
             if horiz > math.tan(MAX_TILT) * thrust[2]:
                 thrust[:2] *= math.tan(MAX_TILT) * thrust[2] / horiz
         return rotation_from_tilt(thrust, self.heading)
-
-    def at_rest_at(self, point, tol=0.05):
-        return float(np.linalg.norm(self.position - np.asarray(point))) < tol and np.linalg.norm(self.velocity) < 0.05

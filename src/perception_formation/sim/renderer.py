@@ -3,8 +3,8 @@
 The ground is a plane, so its image is a homography of a tileable grass texture (one cv2.warpPerspective with
 BORDER_WRAP) and its inverse depth is affine in the pixel coordinates. Objects are convex prisms (cubes, square
 and disc plates): every visible face is projected and filled with cv2.fillPoly where it is nearer than what
-the depth image holds (a z-buffer), and its inverse depth is again affine in (u, v) over the face, so depth is exact for the geometry. Noise comes
-from precomputed banks, so a 640x480 frame costs a few milliseconds.
+the depth image holds (a z-buffer); its inverse depth is again affine in (u, v) over the face, so depth is exact
+for the geometry. Noise comes from precomputed banks, so a 640x480 frame costs a few milliseconds.
 
 The grass is kept dark and green (V <= GRASS_MAX_VALUE, hue about 35-60 on the OpenCV scale) so that no grass
 pixel can pass any of the blob detector's HSV ranges (they all need V >= 177).
@@ -41,11 +41,11 @@ def make_grass_texture(seed, size=TEXTURE_SIZE):
     rng = np.random.default_rng(seed)
     freq_y = np.fft.fftfreq(size)[:, None]
     freq_x = np.fft.fftfreq(size)[None, :]
-    radius = np.sqrt(freq_x ** 2 + freq_y ** 2)
+    radius = np.sqrt(freq_x**2 + freq_y**2)
 
     def band(scale):
         spectrum = np.fft.fft2(rng.standard_normal((size, size)))
-        field = np.real(np.fft.ifft2(spectrum * np.exp(-(radius * scale) ** 2)))
+        field = np.real(np.fft.ifft2(spectrum * np.exp(-((radius * scale) ** 2))))
         return (field - field.mean()) / (field.std() + 1e-12)
 
     patches = band(40.0)  # ~0.4 m patches of lighter and darker grass
@@ -65,9 +65,13 @@ def _inverse3(m):
     g, h, i = m[2]
     co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g
     det = a * co_a + b * co_b + c * co_c
-    adj = np.array([[co_a, c * h - b * i, b * f - c * e],
-                    [co_b, a * i - c * g, c * d - a * f],
-                    [co_c, b * g - a * h, a * e - b * d]])
+    adj = np.array(
+        [
+            [co_a, c * h - b * i, b * f - c * e],
+            [co_b, a * i - c * g, c * d - a * f],
+            [co_c, b * g - a * h, a * e - b * d],
+        ]
+    )
     return adj / det
 
 
@@ -117,8 +121,9 @@ class CameraPose:
 class RGBDRenderer:
     """Renders colour (rgb8) and depth (uint16 mm, 0 = no data) images of a world from a camera pose."""
 
-    def __init__(self, world, sensor, image_sigma=2.0, depth_sigma0=None, depth_sigma_k=None,
-                 missing_depth_fraction=0.01, seed=0):
+    def __init__(
+        self, world, sensor, image_sigma=2.0, depth_sigma0=None, depth_sigma_k=None, missing_depth_fraction=0.01, seed=0
+    ):
         self.sensor = sensor
         self.width, self.height = sensor.width, sensor.height
         self.k = np.array([[sensor.fx, 0.0, sensor.cx], [0.0, sensor.fy, sensor.cy], [0.0, 0.0, 1.0]])
@@ -135,8 +140,9 @@ class RGBDRenderer:
             self.all_vertices = np.concatenate([f.vertices for f in self.faces])
             self.face_starts = np.cumsum([0] + [len(f.vertices) for f in self.faces[:-1]])
             self.face_origins = np.array([f.vertices[0] for f in self.faces])
-            self.face_normals = np.array([np.cross(f.vertices[1] - f.vertices[0], f.vertices[2] - f.vertices[0])
-                                          for f in self.faces])
+            self.face_normals = np.array(
+                [np.cross(f.vertices[1] - f.vertices[0], f.vertices[2] - f.vertices[0]) for f in self.faces]
+            )
         self.xn = ((np.arange(self.width, dtype=np.float32) - sensor.cx) / sensor.fx)[None, :]
         self.yn = ((np.arange(self.height, dtype=np.float32) - sensor.cy) / sensor.fy)[:, None]
         shape = (self.height, self.width)
@@ -146,8 +152,10 @@ class RGBDRenderer:
             n = np.clip(np.round(self.rng.standard_normal(shape + (3,)) * image_sigma), -255, 255)
             self.image_noise.append((np.maximum(n, 0).astype(np.uint8), np.maximum(-n, 0).astype(np.uint8)))
         self.depth_noise = [self.rng.standard_normal(shape).astype(np.float32) for _ in range(NOISE_BANK_SIZE)]
-        self.present = [np.where(self.rng.random(shape) < missing_depth_fraction, 0, 255).astype(np.uint8)
-                        for _ in range(NOISE_BANK_SIZE)]
+        self.present = [
+            np.where(self.rng.random(shape) < missing_depth_fraction, 0, 255).astype(np.uint8)
+            for _ in range(NOISE_BANK_SIZE)
+        ]
         self._scratch = np.empty(shape, np.float32)
 
     # -- rendering -------------------------------------------------------------------------------------------------
@@ -196,11 +204,15 @@ class RGBDRenderer:
             v = self.k[1, 1] * cam[:, 1] / z + self.k[1, 2]
         starts = self.face_starts
         in_front = np.minimum.reduceat(z, starts) >= NEAR_PLANE
-        on_image = ((np.maximum.reduceat(u, starts) >= 0) & (np.minimum.reduceat(u, starts) < self.width)
-                    & (np.maximum.reduceat(v, starts) >= 0) & (np.minimum.reduceat(v, starts) < self.height))
+        on_image = (
+            (np.maximum.reduceat(u, starts) >= 0)
+            & (np.minimum.reduceat(u, starts) < self.width)
+            & (np.maximum.reduceat(v, starts) >= 0)
+            & (np.minimum.reduceat(v, starts) < self.height)
+        )
         chosen = np.nonzero(facing & in_front & on_image)[0]
         ends = np.append(starts[1:], len(z))
-        return [(cam[starts[i]:ends[i]].T, self.faces[i].color) for i in chosen]
+        return [(cam[starts[i] : ends[i]].T, self.faces[i].color) for i in chosen]
 
     def _ground(self, pose, r_cw, t_cw):
         """Grass texture warped onto the image, and the ground's depth along z (inf where unseen)."""
@@ -208,8 +220,13 @@ class RGBDRenderer:
         # texel (i, j) -> world (i*res, j*res, 0) -> camera -> pixel: H = K [r1 r2 t] A
         m = np.column_stack([r_cw[:, 0] * res, r_cw[:, 1] * res, t_cw])
         h_tex_img = _inverse3(self.k @ m)
-        rgb = cv2.warpPerspective(self.texture, h_tex_img, (self.width, self.height),
-                                  flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_WRAP)
+        rgb = cv2.warpPerspective(
+            self.texture,
+            h_tex_img,
+            (self.width, self.height),
+            flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP,
+            borderMode=cv2.BORDER_WRAP,
+        )
         # ray of pixel in optical frame (xn, yn, 1) at depth z reaches world z = pz + z * (R_wc row 2 . ray)
         row = pose.rotation[2].astype(np.float32)
         down = row[0] * self.xn + row[1] * self.yn + row[2]  # world dz per metre of optical depth
@@ -244,9 +261,9 @@ class RGBDRenderer:
         poly = np.round((uv.T - [u0, v0]) * (1 << shift)).astype(np.int32)
         mask = np.zeros((v1 - v0 + 1, u1 - u0 + 1), np.uint8)
         cv2.fillPoly(mask, [poly], 1, lineType=cv2.LINE_8, shift=shift)
-        inv_z = (normal[0] * self.xn[:, u0:u1 + 1] + normal[1] * self.yn[v0:v1 + 1] + normal[2]) / e
+        inv_z = (normal[0] * self.xn[:, u0 : u1 + 1] + normal[1] * self.yn[v0 : v1 + 1] + normal[2]) / e
         face_depth = 1.0 / np.maximum(inv_z, 1e-6)
-        roi_depth = depth[v0:v1 + 1, u0:u1 + 1]
+        roi_depth = depth[v0 : v1 + 1, u0 : u1 + 1]
         sel = (mask > 0) & (face_depth < roi_depth)
         roi_depth[sel] = face_depth[sel]
-        rgb[v0:v1 + 1, u0:u1 + 1][sel] = np.clip(np.round(color), 0, 255).astype(np.uint8)
+        rgb[v0 : v1 + 1, u0 : u1 + 1][sel] = np.clip(np.round(color), 0, 255).astype(np.uint8)

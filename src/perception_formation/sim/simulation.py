@@ -15,6 +15,8 @@ from perception_formation.sim.renderer import CameraPose, Face
 
 #: Camera mount under the fcu [m] (x forward, z up): the downward RGB-D camera sits a little ahead and below.
 CAMERA_OFFSET_FCU = (0.05, 0.0, -0.08)
+#: Lowest height [m] of the lens above the ground (a landed drone stands on its legs).
+MIN_CAMERA_HEIGHT = 0.1
 #: The false-positive object: a square of this edge [m] hanging at this point of the optical frame [m].
 FALSE_POSITIVE_SIZE = 0.1
 FALSE_POSITIVE_AT = (0.3, 0.2, 1.0)
@@ -23,8 +25,15 @@ FALSE_POSITIVE_AT = (0.3, 0.2, 1.0)
 class Faults:
     """Injected faults; a drone name of "" disables a fault."""
 
-    def __init__(self, false_positive_uav="", false_positive_color=(1.0, 0.0, 0.0), camera_stop_uav="",
-                 camera_stop_time=0.0, drone_fail_uav="", drone_fail_time=0.0):
+    def __init__(
+        self,
+        false_positive_uav="",
+        false_positive_color=(1.0, 0.0, 0.0),
+        camera_stop_uav="",
+        camera_stop_time=0.0,
+        drone_fail_uav="",
+        drone_fail_time=0.0,
+    ):
         self.false_positive_uav = false_positive_uav
         self.false_positive_color = tuple(float(c) for c in false_positive_color)
         self.camera_stop_uav = camera_stop_uav
@@ -50,14 +59,29 @@ class SimDrone:
         return self.body.state == FAILED
 
     def camera_pose(self):
-        return CameraPose.from_body(self.body.true_position(), self.body.true_rotation(), CAMERA_OFFSET_FCU)
+        pose = CameraPose.from_body(self.body.true_position(), self.body.true_rotation(), CAMERA_OFFSET_FCU)
+        # on the ground the legs keep the lens above the grass (the fcu itself is at ground height then)
+        pose.position[2] = max(pose.position[2], MIN_CAMERA_HEIGHT)
+        return pose
 
 
 class Simulation:
     """All drones of uav_names in one world, advanced in fixed physics steps."""
 
-    def __init__(self, world, uav_names, profile="1.0", constraints="medium", physics_rate=100.0, camera_rate=30.0,
-                 faults=None, wind_sigma=0.0, wind_tau=2.0, collision_distance=1.0, seed=0):
+    def __init__(
+        self,
+        world,
+        uav_names,
+        profile="1.0",
+        constraints="medium",
+        physics_rate=100.0,
+        camera_rate=30.0,
+        faults=None,
+        wind_sigma=0.0,
+        wind_tau=2.0,
+        collision_distance=1.0,
+        seed=0,
+    ):
         if not uav_names or len(set(uav_names)) != len(uav_names):
             raise ValueError("uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
         if constraints not in CONSTRAINTS:
@@ -79,8 +103,9 @@ class Simulation:
         self.drones = []
         for i, name in enumerate(uav_names):
             spawn = world.spawn_for(i)
-            body = Multirotor(spawn, CONSTRAINTS[constraints], wind_sigma, wind_tau,
-                              np.random.default_rng(rng.integers(1 << 31)))
+            body = Multirotor(
+                spawn, CONSTRAINTS[constraints], wind_sigma, wind_tau, np.random.default_rng(rng.integers(1 << 31))
+            )
             control = ci.ControlInterface(name, profile, world.safety_area, spawn)
             # staggered phases: the cameras of different drones render in different physics steps
             phase = self.camera_period * (i / float(len(uav_names)))
@@ -119,7 +144,7 @@ class Simulation:
         now = set()
         for i, a in enumerate(airborne):
             pa = a.body.true_position()
-            for b in airborne[i + 1:]:
+            for b in airborne[i + 1 :]:
                 dist = float(np.linalg.norm(pa - b.body.true_position()))
                 if dist < self.collision_distance:
                     pair = (a.name, b.name)
@@ -148,8 +173,9 @@ class Simulation:
         """control_manager/reference: (success, message)."""
         drone = self.by_name[name]
         body = drone.body
-        ok, msg, goal, goal_heading = drone.control.set_reference(body.state, frame_id, point, heading,
-                                                                  body.position, body.heading)
+        ok, msg, goal, goal_heading = drone.control.set_reference(
+            body.state, frame_id, point, heading, body.position, body.heading
+        )
         if ok:
             body.set_reference(goal, goal_heading)
         return ok, msg
@@ -162,8 +188,9 @@ class Simulation:
         """control_manager/goto_relative: [dx, dy, dz, dheading] added to the last tracker command."""
         drone = self.by_name[name]
         body = drone.body
-        ok, msg, goal, goal_heading = drone.control.goto_relative(body.state, offset, body.position, body.heading,
-                                                                  body.heading)
+        ok, msg, goal, goal_heading = drone.control.goto_relative(
+            body.state, offset, body.position, body.heading, body.heading
+        )
         if ok:
             body.set_reference(goal, goal_heading)
         return ok, msg

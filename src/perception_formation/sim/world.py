@@ -190,8 +190,9 @@ def _check_keys(mapping, allowed, path):
 
 def parse_world(data):
     """Build a World from the parsed YAML mapping; ValueError names the first bad field."""
-    _check_keys(data if isinstance(data, dict) else {}, ("name", "origin", "ground", "objects", "spawns",
-                                                          "safety_area"), "")
+    _check_keys(
+        data if isinstance(data, dict) else {}, ("name", "origin", "ground", "objects", "spawns", "safety_area"), ""
+    )
     name = _field(data, "name", "")
     if not isinstance(name, str) or not name:
         raise ValueError("world field name must be a non-empty string, got %r" % (name,))

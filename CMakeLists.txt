@@ -18,7 +18,7 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs
 
 # Every executable in scripts/ gets a devel-space relay and an installed copy that start the ROS interpreter
 # (PYTHON_EXECUTABLE), whatever python3 comes first in the PATH.
-file(GLOB PF_SCRIPTS ${PROJECT_SOURCE_DIR}/scripts/*)
+file(GLOB PF_SCRIPTS LIST_DIRECTORIES false ${PROJECT_SOURCE_DIR}/scripts/*)
 catkin_install_python(PROGRAMS ${PF_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config tmux DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)

@@ -18,8 +18,17 @@ UPDATES = 2000
 def _update_us(n):
     names = ["uav%d" % (i + 1) for i in range(n)]
     rng = np.random.RandomState(0)
-    f = NetworkFilter(names[0], names, q=1e-3, r=1e-3, p0=1.0, averaging=INFORMATION, neighbour_timeout=2.0,
-                      max_extrapolation=1.0, gate=JumpConfirmingGate(16.27, 10))
+    f = NetworkFilter(
+        names[0],
+        names,
+        q=1e-3,
+        r=1e-3,
+        p0=1.0,
+        averaging=INFORMATION,
+        neighbour_timeout=2.0,
+        max_extrapolation=1.0,
+        gate=JumpConfirmingGate(16.27, 10),
+    )
     truth = np.array([2.0, 1.0, 0.0])
     r = 0.02**2 * np.eye(3)
     f.correct(truth, r, 0.0)

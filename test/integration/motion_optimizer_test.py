@@ -20,7 +20,7 @@ from perception_formation.nodelets.motion_optimizer import MotionOptimizer
 from perception_formation.srv import SetFlag, SetFlagRequest, SetMode, SetModeRequest
 
 UAVS = ["uav1", "uav2", "uav3"]
-CENTROID = (5.0, 5.0)
+CENTROID = (0.0, 6.0)
 RADIUS = 4.0
 SAFETY_DISTANCE = 1.5
 HEIGHT = 5.0
@@ -124,6 +124,7 @@ class MotionOptimizerTest(unittest.TestCase):
         with self.lock:
             slots = sorted(self.claims[u].slot_index for u in UAVS)
             min_distance = self.min_distance
+        rospy.loginfo("converged; smallest horizontal distance between drones in flight %.2f m", min_distance)
         self.assertEqual(slots, [0, 1, 2])
         self.assertGreaterEqual(min_distance, SAFETY_DISTANCE)
 

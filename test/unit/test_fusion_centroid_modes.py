@@ -13,7 +13,7 @@ TRUE_CENTROID = np.array([3.5, 1.0, 0.0])
 
 
 def frame(objects, rng, sigma=0.02):
-    cov = sigma ** 2 * np.eye(3)
+    cov = sigma**2 * np.eye(3)
     return [(c, np.asarray(p) + rng.normal(0.0, sigma, 3), cov) for c, p in objects]
 
 

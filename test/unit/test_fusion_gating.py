@@ -6,7 +6,7 @@ from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, OBJECT_
 from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT, JumpConfirmingGate
 from perception_formation.fusion.network_filter import INITIALISED, NetworkFilter
 
-R = 0.05 ** 2 * np.eye(3)
+R = 0.05**2 * np.eye(3)
 
 
 def converged_filter(truth, rng, confirm_count=5):
@@ -52,7 +52,7 @@ def test_real_jump_is_accepted_after_confirm_count_consistent_measurements():
 
 
 def _frame(objects, rng, sigma=0.03):
-    cov = sigma ** 2 * np.eye(3)
+    cov = sigma**2 * np.eye(3)
     return [(c, np.asarray(p) + rng.normal(0.0, sigma, 3), cov) for c, p in objects]
 
 
@@ -65,7 +65,7 @@ def test_centroid_memory_keeps_a_frame_with_a_hanging_object_out_of_the_memory()
     for k in range(60):
         f.add_detections(_frame(OBJECTS, rng), k / 30.0)
     goal_before = f.goal().centroid
-    hanging = ("red", np.array([1.2, 0.5, 4.7]), 0.03 ** 2 * np.eye(3))
+    hanging = ("red", np.array([1.2, 0.5, 4.7]), 0.03**2 * np.eye(3))
     for k in range(3):
         assert f.add_detections(_frame(OBJECTS, rng) + [hanging], 2.0 + k / 30.0) == REJECT
     assert np.linalg.norm(f.goal().centroid - goal_before) < 0.02
@@ -78,7 +78,7 @@ def test_object_map_never_confirms_a_false_positive_that_moves_with_the_drone():
     for k in range(120):
         t = k / 30.0
         drone = np.array([0.3 * t, 0.0, 5.0])  # flying at 0.3 m/s, the hanging part stays 0.3 m below the camera
-        hanging = ("red", drone - [0.0, 0.0, 0.3] + rng.normal(0.0, 0.01, 3), 0.01 ** 2 * np.eye(3))
+        hanging = ("red", drone - [0.0, 0.0, 0.3] + rng.normal(0.0, 0.01, 3), 0.01**2 * np.eye(3))
         f.add_detections(_frame(OBJECTS, rng) + [hanging], t)
     assert len(f.map.confirmed()) == 3
     assert f.goal().num_objects == 3

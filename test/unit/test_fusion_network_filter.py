@@ -5,7 +5,13 @@ import pytest
 
 from perception_formation.fusion.kalman import transition
 from perception_formation.fusion.network_filter import (
-    ACCEPT, INFORMATION, INITIALISED, MEAN, NetworkFilter, SharedEstimate, average_information,
+    ACCEPT,
+    INFORMATION,
+    INITIALISED,
+    MEAN,
+    NetworkFilter,
+    SharedEstimate,
+    average_information,
 )
 
 NAMES = ["uav1", "uav2", "uav3"]
@@ -13,8 +19,9 @@ Q = 0.1
 
 
 def make(averaging=MEAN, names=NAMES, own="uav1"):
-    return NetworkFilter(own, names, q=Q, r=5.0, p0=1.0, averaging=averaging, neighbour_timeout=2.0,
-                         max_extrapolation=1.0)
+    return NetworkFilter(
+        own, names, q=Q, r=5.0, p0=1.0, averaging=averaging, neighbour_timeout=2.0, max_extrapolation=1.0
+    )
 
 
 def estimate(name, stamp, position, variance=1.0, velocity=(0.0, 0.0, 0.0), valid=True):
@@ -137,7 +144,7 @@ def test_three_filters_reach_consensus_when_only_one_sees():
     errors, disagreement = [], []
     for k in range(300):
         t = k / 30.0
-        filters[0].correct(truth + rng.normal(0.0, 0.02, 3), 0.02 ** 2 * np.eye(3), t)
+        filters[0].correct(truth + rng.normal(0.0, 0.02, 3), 0.02**2 * np.eye(3), t)
         if k % 3 == 0:
             shared = [f.estimate() for f in filters]
             for f in filters:

@@ -55,7 +55,9 @@ def test_stays_on_the_ground_until_takeoff_then_hovers_at_takeoff_height():
 
 
 @pytest.mark.parametrize("constraints", ["slow", "medium", "fast"])
-@pytest.mark.parametrize("goal", [(10.0, 0.0, 2.5), (3.0, 4.0, 4.0), (0.5, 0.0, 2.5), (-6.0, 8.0, 1.5)])
+@pytest.mark.parametrize(
+    "goal", [(10.0, 0.0, 2.5), (3.0, 4.0, 4.0), (0.5, 0.0, 2.5), (-6.0, 8.0, 1.5), (0.0, 0.0, 6.0), (0.0, 0.0, 1.0)]
+)
 def test_travel_time_matches_the_constraints(constraints, goal):
     body = _flying(constraints)
     start = body.position.copy()

@@ -27,9 +27,24 @@ class FusionConfig:
     """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these)."""
 
     def __init__(
-        self, mode=OBJECT_MAP, averaging=INFORMATION, q=1e-3, r=1e-3, p0=1.0, memory_size=20, neighbour_timeout=2.0,
-        max_extrapolation=1.0, gate_chi2=16.27, confirm_count=10, confirm_hits=5, confirm_time=1.0, object_process_noise=1e-4, localisation_noise=0.0625,
-        tentative_timeout=2.0, min_radius=4.0, radius_scale=0.5,
+        self,
+        mode=OBJECT_MAP,
+        averaging=INFORMATION,
+        q=1e-3,
+        r=1e-3,
+        p0=1.0,
+        memory_size=20,
+        neighbour_timeout=2.0,
+        max_extrapolation=1.0,
+        gate_chi2=16.27,
+        confirm_count=10,
+        confirm_hits=5,
+        confirm_time=1.0,
+        object_process_noise=1e-4,
+        localisation_noise=0.0625,
+        tentative_timeout=2.0,
+        min_radius=4.0,
+        radius_scale=0.5,
     ):
         if mode not in MODES:
             raise ValueError("mode must be one of %s, got %r" % (MODES, mode))
@@ -65,13 +80,25 @@ class CentroidFusion:
     def __init__(self, own_name, uav_names, config):
         self.config = config
         self.filter = NetworkFilter(
-            own_name, uav_names, config.q, config.r, config.p0, config.averaging, config.neighbour_timeout,
-            config.max_extrapolation, JumpConfirmingGate(config.gate_chi2, config.confirm_count),
+            own_name,
+            uav_names,
+            config.q,
+            config.r,
+            config.p0,
+            config.averaging,
+            config.neighbour_timeout,
+            config.max_extrapolation,
+            JumpConfirmingGate(config.gate_chi2, config.confirm_count),
         )
         self.memory = CentroidMemory(config.memory_size)
         self.spreads = collections.deque(maxlen=config.memory_size)
-        self.map = ObjectMap(config.gate_chi2, config.confirm_hits, config.confirm_time, config.object_process_noise,
-                             config.tentative_timeout)
+        self.map = ObjectMap(
+            config.gate_chi2,
+            config.confirm_hits,
+            config.confirm_time,
+            config.object_process_noise,
+            config.tentative_timeout,
+        )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.neighbour_objects = {}  # name -> (stamp, [MapObject])
         self.last_map_info = float("-inf")

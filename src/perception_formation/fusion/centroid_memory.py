@@ -23,8 +23,9 @@ class CentroidMemory:
 
     def push(self, position, covariance):
         """Store a filtered centroid (3,) with its 3x3 covariance; the oldest one drops out when full."""
-        self._entries.append((np.array(position, dtype=float).reshape(3),
-                              np.array(covariance, dtype=float).reshape(3, 3)))
+        self._entries.append(
+            (np.array(position, dtype=float).reshape(3), np.array(covariance, dtype=float).reshape(3, 3))
+        )
 
     def mean(self):
         """Goal: unweighted mean of the stored centroids (thesis); None when empty."""

@@ -9,12 +9,16 @@ burst of false positives (a part of the drone hanging in front of the camera, th
 
 import numpy as np
 
-from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, MODES, OBJECT_MAP, CentroidFusion, FusionConfig
+from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, MODES, CentroidFusion, FusionConfig
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 
 OBJECTS = (
-    ("red", (-4.0, -1.5, 0.0)), ("blue", (-2.5, 2.0, 0.0)), ("purple", (0.0, -2.5, 0.0)),
-    ("red", (1.5, 1.5, 0.0)), ("blue", (4.0, -1.0, 0.0)), ("purple", (4.5, 2.5, 0.0)),
+    ("red", (-4.0, -1.5, 0.0)),
+    ("blue", (-2.5, 2.0, 0.0)),
+    ("purple", (0.0, -2.5, 0.0)),
+    ("red", (1.5, 1.5, 0.0)),
+    ("blue", (4.0, -1.0, 0.0)),
+    ("purple", (4.5, 2.5, 0.0)),
 )
 DRONE_CENTRES = ((-3.0, 0.0), (0.5, 0.0), (4.0, 0.5))
 ALTITUDE = 5.0
@@ -57,8 +61,18 @@ def detectable_centroid(num_drones, duration):
     return np.mean(np.array(sorted(seen)), axis=0)
 
 
-def run(mode, averaging, num_drones=3, duration=60.0, seed=1, settle=10.0, false_positive=(30.0, 31.0), config=None,
-        localisation_sigma=0.1, scenario="objects"):
+def run(
+    mode,
+    averaging,
+    num_drones=3,
+    duration=60.0,
+    seed=1,
+    settle=10.0,
+    false_positive=(30.0, 31.0),
+    config=None,
+    localisation_sigma=0.1,
+    scenario="objects",
+):
     """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m].
 
     scenario "objects": the six objects above, each drone sees a changing subset. scenario "one_target": a single
@@ -130,23 +144,33 @@ def table(scenario, seeds=(1, 2, 3), duration=60.0, config_factory=FusionConfig)
     modes = MODES if scenario == "objects" else (CENTROID_MEMORY,)
     for mode in modes:
         for averaging in AVERAGINGS:
-            runs = [run(mode, averaging, seed=s, duration=duration, config=config_factory(), scenario=scenario)
-                    for s in seeds]
+            runs = [
+                run(mode, averaging, seed=s, duration=duration, config=config_factory(), scenario=scenario)
+                for s in seeds
+            ]
             rows.append((mode, averaging, {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}))
     return rows
 
 
+def thesis_config():
+    """The thesis' filter values (q = 0.1, r = 5)."""
+    return FusionConfig(q=0.1, r=5.0)
+
+
 def main():
-    for scenario in ("one_target", "objects"):
-        print("scenario %s (defaults of FusionConfig, 3 seeds x 60 s)" % scenario)
-        print("%-16s %-12s %10s %13s %8s %13s" % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees",
-                                                 "disagreement"))
-        for mode, averaging, m in table(scenario):
-            print("%-16s %-12s %10.4f %13.4f %8.3f %13.4f" % (
-                mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"]))
+    for label, factory in (("defaults", FusionConfig), ("thesis q = 0.1, r = 5", thesis_config)):
+        for scenario in ("one_target", "objects"):
+            print("scenario %s, %s, 3 seeds x 60 s" % (scenario, label))
+            print(
+                "%-16s %-12s %10s %13s %10s %13s"
+                % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees", "disagreement")
+            )
+            for mode, averaging, m in table(scenario, config_factory=factory):
+                print(
+                    "%-16s %-12s %10.4f %13.4f %10.4g %13.4f"
+                    % (mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"])
+                )
 
 
 if __name__ == "__main__":
     main()
-
-__all__ = ["run", "table", "CENTROID_MEMORY", "OBJECT_MAP"]

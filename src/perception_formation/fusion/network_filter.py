@@ -20,7 +20,7 @@ An estimate is never moved forward by wall-clock time: without new information i
 import numpy as np
 
 from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT
-from perception_formation.fusion.kalman import H, ConstantVelocityKF, symmetrise, transition
+from perception_formation.fusion.kalman import ConstantVelocityKF, H, symmetrise
 
 MEAN = "mean"
 INFORMATION = "information"
@@ -60,15 +60,15 @@ def problem_of(estimate):
 
 
 def average_mean(states, covariances):
-    """Thesis averaging: plain mean of the states and of the covariances."""
+    """Thesis averaging: plain mean of the states (N x 6) and of the covariances (N x 6 x 6)."""
     return np.mean(states, axis=0), symmetrise(np.mean(covariances, axis=0))
 
 
 def average_information(states, covariances):
     """Covariance intersection with equal weights: mean of the information matrices and vectors."""
-    infos = [np.linalg.inv(p) for p in covariances]
+    infos = np.linalg.inv(np.asarray(covariances, dtype=float))
     info = np.mean(infos, axis=0)
-    vector = np.mean([y.dot(x) for y, x in zip(infos, states)], axis=0)
+    vector = np.einsum("nij,nj->i", infos, np.asarray(states, dtype=float)) / len(infos)
     cov = symmetrise(np.linalg.inv(info))
     return cov.dot(vector), cov
 
@@ -80,7 +80,15 @@ class NetworkFilter:
     """The own drone's filter. `uav_names`: all drones (own included); estimates of other names are refused."""
 
     def __init__(
-        self, own_name, uav_names, q, r, p0, averaging=INFORMATION, neighbour_timeout=2.0, max_extrapolation=1.0,
+        self,
+        own_name,
+        uav_names,
+        q,
+        r,
+        p0,
+        averaging=INFORMATION,
+        neighbour_timeout=2.0,
+        max_extrapolation=1.0,
         gate=None,
     ):
         if own_name not in uav_names:
@@ -115,8 +123,9 @@ class NetworkFilter:
 
     # -- network ---------------------------------------------------------------------------------------------------
     def estimate(self):
-        return SharedEstimate(self.own_name, self.stamp, self.kf.x, self.kf.P, self.valid, self.spread,
-                              self.num_objects)
+        return SharedEstimate(
+            self.own_name, self.stamp, self.kf.x, self.kf.P, self.valid, self.spread, self.num_objects
+        )
 
     def set_neighbour(self, estimate):
         """Store a neighbour's latest estimate; returns None if stored, else the reason it was refused."""
@@ -135,21 +144,18 @@ class NetworkFilter:
         """Estimates (own first) that may enter the prediction for time t."""
         candidates = [self.estimate()] if self.valid else []
         candidates.extend(self.neighbours[n] for n in sorted(self.neighbours))
-        return [
-            e for e in candidates
-            if abs(t - e.stamp) <= self.neighbour_timeout and e.stamp >= self.jump_stamp
-        ]
+        return [e for e in candidates if abs(t - e.stamp) <= self.neighbour_timeout and e.stamp >= self.jump_stamp]
 
     def prior(self, t, sources=None):
         """Averaged prediction (x, P) for time t, or None when no drone has a fresh estimate."""
         sources = self.fresh_sources(t) if sources is None else sources
         if not sources:
             return None
-        states, covs = [], []
-        for e in sources:
-            a = transition(min(max(t - e.stamp, 0.0), self.max_extrapolation))
-            states.append(a.dot(e.x))
-            covs.append(a.dot(e.P).dot(a.T))
+        taus = np.clip([t - e.stamp for e in sources], 0.0, self.max_extrapolation)
+        a = np.tile(np.eye(6), (len(sources), 1, 1))
+        a[:, 0, 3] = a[:, 1, 4] = a[:, 2, 5] = taus
+        states = np.einsum("nij,nj->ni", a, np.array([e.x for e in sources]))
+        covs = np.einsum("nij,njk,nlk->nil", a, np.array([e.P for e in sources]), a)
         x, p = _AVERAGE[self.averaging](states, covs)
         return x, symmetrise(p + self.kf.Q)
 
@@ -193,7 +199,8 @@ class NetworkFilter:
         """Follow the network without an own measurement: adopt the prediction from the fresh estimates when a
         neighbour holds newer information than the own estimate. Returns True if the estimate changed."""
         newer = [
-            e for e in self.neighbours.values()
+            e
+            for e in self.neighbours.values()
             if self.stamp < e.stamp and now - e.stamp <= self.neighbour_timeout and e.stamp >= self.jump_stamp
         ]
         if not newer:

@@ -34,10 +34,17 @@ class ObjectMap:
     tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped."""
 
     def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout):
-        if not (gate_chi2 > 0.0 and confirm_hits >= 1 and confirm_time >= 0.0 and process_noise >= 0.0
-                and tentative_timeout > 0.0):
-            raise ValueError("gate_chi2 > 0, confirm_hits >= 1, confirm_time >= 0, process_noise >= 0 and "
-                             "tentative_timeout > 0 required")
+        if not (
+            gate_chi2 > 0.0
+            and confirm_hits >= 1
+            and confirm_time >= 0.0
+            and process_noise >= 0.0
+            and tentative_timeout > 0.0
+        ):
+            raise ValueError(
+                "gate_chi2 > 0, confirm_hits >= 1, confirm_time >= 0, process_noise >= 0 and "
+                "tentative_timeout > 0 required"
+            )
         self.gate_chi2 = float(gate_chi2)
         self.confirm_hits = int(confirm_hits)
         self.confirm_time = float(confirm_time)
@@ -59,8 +66,10 @@ class ObjectMap:
         self._stamp = stamp if self._stamp is None else max(self._stamp, stamp)
         for o in self.objects:
             o.covariance = o.covariance + self.process_noise * dt * np.eye(3)
-        detections = [(c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
-                      for c, z, r in detections]
+        detections = [
+            (c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
+            for c, z, r in detections
+        ]
         pairs = []
         for d, (color, z, r) in enumerate(detections):
             for k, o in enumerate(self.objects):
@@ -91,7 +100,8 @@ class ObjectMap:
         obj.hits += 1
         obj.last_seen = max(obj.last_seen, stamp)
         obj.confirmed = obj.confirmed or (
-            obj.hits >= self.confirm_hits and obj.last_seen - obj.first_seen >= self.confirm_time)
+            obj.hits >= self.confirm_hits and obj.last_seen - obj.first_seen >= self.confirm_time
+        )
 
 
 def merge_maps(maps, gate_chi2, localisation_noise):
@@ -116,8 +126,15 @@ def merge_maps(maps, gate_chi2, localisation_noise):
                     best, best_d2 = cluster, d2
             info = np.linalg.inv(obj_cov)
             if best is None:
-                clusters.append({"color": obj.color, "sources": {source}, "info": info,
-                                 "vector": info.dot(obj.position), "hits": obj.hits})
+                clusters.append(
+                    {
+                        "color": obj.color,
+                        "sources": {source},
+                        "info": info,
+                        "vector": info.dot(obj.position),
+                        "hits": obj.hits,
+                    }
+                )
             else:
                 best["sources"].add(source)
                 best["info"] = best["info"] + info

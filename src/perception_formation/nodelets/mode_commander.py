@@ -135,7 +135,9 @@ class ModeCommander(Component):
         answers = self._call_all(
             {uav: ("/%s/motion_optimizer/get_state" % uav, GetState, GetStateRequest()) for uav in self.uav_names}
         )
-        return {uav: drone_state(answers[uav][0].state) if answers[uav][0] else None for uav in self.uav_names}
+        return {
+            uav: drone_state(answers[uav][0].state) if answers[uav][0] is not None else None for uav in self.uav_names
+        }
 
     def wait_for_drones(self, timeout):
         """Wait until every drone's get_state service exists; True when all appeared within timeout [s]."""

@@ -344,6 +344,7 @@ class MotionOptimizer(Component):
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
         self.pub_cost = rospy.Publisher(self.private("cost"), Float64MultiArray, queue_size=1)
+        self.pub_reference_record = rospy.Publisher(self.private("reference"), ReferenceStamped, queue_size=5)
         reference_name = self.relative("control_manager/reference")
         self.sender = None
         self.pub_reference = None
@@ -426,7 +427,7 @@ class MotionOptimizer(Component):
             rospy.logwarn_throttle(_WARN, "[%s] dropping a non-finite goal" % self.name)
             return
         with self.lock:
-            self.goal = (Goal((c.x, c.y, c.z), msg.formation_radius), rospy.get_time())
+            self.goal = (Goal((c.x, c.y, c.z), msg.formation_radius), rospy.get_time(), msg.header.stamp)
 
     def _on_detections(self, msg):
         if not self.is_initialized:
@@ -494,7 +495,9 @@ class MotionOptimizer(Component):
             own = self.odometry[0]
             dt = 1.0 / self.control_rate if self.last_tick is None else min(1.0, max(0.0, now - self.last_tick))
             self.last_tick = now
-            goal = self.goal[0] if self.goal is not None and now - self.goal[1] <= self.goal_timeout else None
+            fresh_goal = self.goal is not None and now - self.goal[1] <= self.goal_timeout
+            goal = self.goal[0] if fresh_goal else None
+            decision_stamp = self.goal[2] if fresh_goal else rospy.Time(0)
             dets = (
                 self.detections[0]
                 if (self.detections is not None and now - self.detections[1] <= self.detections_timeout)
@@ -514,10 +517,16 @@ class MotionOptimizer(Component):
             if self.controller.modes.key() != self._published_key:
                 self._publish_state()
         if send:
-            self._send_reference(result.reference, result.heading)
+            self._send_reference(result.reference, result.heading, decision_stamp)
 
-    def _send_reference(self, position, heading):
+    def _send_reference(self, position, heading, decision_stamp):
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
+        # The record copy is stamped with the newest measurement behind the goal (0 without one), so that
+        # receive time minus stamp is the end-to-end latency from the camera image to this reference.
+        record = ReferenceStamped(header=Header(stamp=decision_stamp, frame_id=self.world_frame))
+        record.reference.position = _point(position)
+        record.reference.heading = heading
+        self.pub_reference_record.publish(record)
         if self.pub_reference is not None:
             msg = ReferenceStamped(header=header)
             msg.reference.position = _point(position)

@@ -32,11 +32,24 @@ _non_negative = (lambda v: v >= 0, ">= 0")
 def estimate_from_msg(msg):
     """(SharedEstimate, [MapObject]) of a CentroidEstimate message."""
     x = [msg.position.x, msg.position.y, msg.position.z, msg.velocity.x, msg.velocity.y, msg.velocity.z]
-    estimate = SharedEstimate(msg.uav_name, msg.header.stamp.to_sec(), x, np.reshape(msg.covariance, (6, 6)),
-                              msg.valid, msg.spread_radius, msg.num_objects)
+    estimate = SharedEstimate(
+        msg.uav_name,
+        msg.header.stamp.to_sec(),
+        x,
+        np.reshape(msg.covariance, (6, 6)),
+        msg.valid,
+        msg.spread_radius,
+        msg.num_objects,
+    )
     objects = [
-        MapObject(o.id, o.color, [o.position.x, o.position.y, o.position.z], np.reshape(o.position_covariance, (3, 3)),
-                  o.num_measurements, o.confirmed)
+        MapObject(
+            o.id,
+            o.color,
+            [o.position.x, o.position.y, o.position.z],
+            np.reshape(o.position_covariance, (3, 3)),
+            o.num_measurements,
+            o.confirmed,
+        )
         for o in msg.objects
     ]
     return estimate, objects
@@ -57,25 +70,36 @@ class SensFuse(Component):
     def initialize(self):
         default_uav = self.namespace.strip("/").split("/")[0]
         self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        profile = self.param("mrs_profile", "1.0", kind=str, check=lambda p: p in WORLD_FRAMES,
-                             why="one of %s" % ", ".join(sorted(WORLD_FRAMES)))
+        profile = self.param(
+            "mrs_profile",
+            "1.0",
+            kind=str,
+            check=lambda p: p in WORLD_FRAMES,
+            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
+        )
         self.world_suffix = WORLD_FRAMES[profile]
         self.world_frame = "%s/%s" % (self.uav_name, self.world_suffix)
         uav_names = self.global_param("uav_names")
-        if not (isinstance(uav_names, list) and uav_names and all(isinstance(n, str) and n for n in uav_names)
-                and len(set(uav_names)) == len(uav_names)):
+        if not (
+            isinstance(uav_names, list)
+            and uav_names
+            and all(isinstance(n, str) and n for n in uav_names)
+            and len(set(uav_names)) == len(uav_names)
+        ):
             raise ParamError("parameter uav_names must be a list of distinct non-empty names, got %r" % (uav_names,))
         if self.uav_name not in uav_names:
-            raise ParamError("parameter %s = %r is not in uav_names %r"
-                             % (self.private("uav_name"), self.uav_name, uav_names))
+            raise ParamError(
+                "parameter %s = %r is not in uav_names %r" % (self.private("uav_name"), self.uav_name, uav_names)
+            )
         self.uav_names = list(uav_names)
 
         def number(key, default, rule, unit="", kind=float):
             return self.param(key, default, kind=kind, check=rule[0], why="%s %s" % (unit, rule[1]))
 
         mode = self.param("mode", OBJECT_MAP, kind=str, check=lambda m: m in MODES, why="one of %s" % ", ".join(MODES))
-        averaging = self.param("averaging", INFORMATION, kind=str, check=lambda a: a in AVERAGINGS,
-                               why="one of %s" % ", ".join(AVERAGINGS))
+        averaging = self.param(
+            "averaging", INFORMATION, kind=str, check=lambda a: a in AVERAGINGS, why="one of %s" % ", ".join(AVERAGINGS)
+        )
         self.ageing_timeout = number("ageing_timeout", 1.0, _positive, "[s]")
         neighbour_timeout = number("neighbour_timeout", 2.0, _positive, "[s]")
         config = FusionConfig(
@@ -100,8 +124,9 @@ class SensFuse(Component):
         self.rate = number("rate/publish", 10.0, _positive, "[Hz]")
         confidence = self.param("marker_confidence", 0.95, kind=float, check=lambda c: 0 < c < 1, why="in (0, 1)")
         self.marker_scale = confidence_scale(confidence)
-        self.stamps = StampPolicy(number("input/max_future", 0.5, _non_negative, "[s]"),
-                                  number("input/max_age", 2.0, _positive, "[s]"))
+        self.stamps = StampPolicy(
+            number("input/max_future", 0.5, _non_negative, "[s]"), number("input/max_age", 2.0, _positive, "[s]")
+        )
         self.clock = ClockWatch(number("input/clock_jump", 1.0, _non_negative, "[s]"))
 
         self.fusion = CentroidFusion(self.uav_name, self.uav_names, config)
@@ -110,15 +135,29 @@ class SensFuse(Component):
         self.pub_goal = rospy.Publisher(self.private("goal"), FormationGoal, queue_size=1)
         self.pub_markers = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         self.srv_clear = rospy.Service(self.private("clear"), Trigger, self.on_clear)
-        self.subs = [rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self.on_detections,
-                                      queue_size=1)]
+        self.subs = [
+            rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self.on_detections, queue_size=1)
+        ]
         for other in self.uav_names:
             if other != self.uav_name:
-                self.subs.append(rospy.Subscriber("/%s/sens_fuse/estimate" % other, CentroidEstimate,
-                                                  self.on_estimate, callback_args=other, queue_size=len(self.uav_names)))
+                self.subs.append(
+                    rospy.Subscriber(
+                        "/%s/sens_fuse/estimate" % other,
+                        CentroidEstimate,
+                        self.on_estimate,
+                        callback_args=other,
+                        queue_size=len(self.uav_names),
+                    )
+                )
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.on_timer)
-        rospy.loginfo("[%s] mode %s, averaging %s, drones %s, world frame %s", self.name, mode, averaging,
-                      ", ".join(self.uav_names), self.world_frame)
+        rospy.loginfo(
+            "[%s] mode %s, averaging %s, drones %s, world frame %s",
+            self.name,
+            mode,
+            averaging,
+            ", ".join(self.uav_names),
+            self.world_frame,
+        )
         self.is_initialized = True
 
     def shutdown(self):
@@ -284,8 +323,9 @@ class SensFuse(Component):
         clear.action = Marker.DELETEALL
         out.markers.append(clear)
         if estimate.valid:
-            out.markers.append(self._ellipsoid("estimate", 0, estimate.x[:3], estimate.P[:3, :3],
-                                               (1.0, 1.0, 0.0, 0.5), stamp))
+            out.markers.append(
+                self._ellipsoid("estimate", 0, estimate.x[:3], estimate.P[:3, :3], (1.0, 1.0, 0.0, 0.5), stamp)
+            )
         if goal.valid:
             out.markers.append(self._ellipsoid("goal", 0, goal.centroid, goal.covariance, (0.0, 1.0, 0.0, 0.3), stamp))
         for i, (_, position, covariance) in enumerate(detections):

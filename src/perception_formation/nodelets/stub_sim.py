@@ -123,10 +123,11 @@ class StubSim(Component):
         profile = self.param(
             "mrs_profile",
             "1.0",
-            kind=str,
-            check=lambda v: v in ORIGIN_FRAMES,
+            kind=(str, float),
+            check=lambda v: "%s" % v in ORIGIN_FRAMES,
             why="one of %s" % ", ".join(sorted(ORIGIN_FRAMES)),
         )
+        profile = "%s" % profile  # an unquoted 1.5 in a launch file arrives as a float
         self.rtf = self.param(
             "real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0, why="in [0.01, 100]"
         )
@@ -357,12 +358,14 @@ class StubSim(Component):
             steps = 0
             while self.sim.time + dt <= target + 1e-9 and steps < MAX_STEPS_PER_PASS:
                 self._physics_step()
+                # every frame is rendered at its own simulated time: when the machine is slow, the clock slows
+                # down (and says so), the cameras keep their rate in simulated time
+                for drone in self._due_cameras():
+                    self._publish_camera(drone)
                 steps += 1
             if steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
                 # cannot keep up: drop the backlog instead of bursting
                 self.wall_base, sim_base = time.monotonic(), self.sim.time
-            for drone in self._due_cameras():
-                self._publish_camera(drone)
             now = time.monotonic()
             if now - rtf_wall >= RTF_WINDOW:
                 achieved = (self.sim.time - rtf_sim) / (now - rtf_wall)

@@ -173,11 +173,12 @@ class Multirotor:
         new_v[:2] = self.velocity[:2] + dv
         # vertical: its own limits, different up and down
         dz = self.goal[2] - self.position[2]
+        # ascending and descending limits, as the MRS constraints name them: they hold for the whole climb
+        # (or descent) towards the goal, speeding up and braking alike
         if dz >= 0:
-            vz_des = _approach_speed(dz, v_up, a_up)
+            vz_des, acc_z = _approach_speed(dz, v_up, a_up), a_up
         else:
-            vz_des = -_approach_speed(-dz, v_down, a_down)
-        acc_z = a_up if vz_des >= self.velocity[2] else a_down
+            vz_des, acc_z = -_approach_speed(-dz, v_down, a_down), a_down
         new_v[2] = self.velocity[2] + max(-acc_z * dt, min(acc_z * dt, vz_des - self.velocity[2]))
         self.acceleration = (new_v - self.velocity) / dt
         self.position += 0.5 * (self.velocity + new_v) * dt

@@ -17,16 +17,3 @@ pf_wait_for_topic() {
   pf_wait_for_ros
   until timeout 5 rostopic echo -n 1 "$1" >/dev/null 2>&1; do sleep 1; done
 }
-
-# rosrun that prefers catkin's devel/install space (rosrun's own search can list the same executable twice when the
-# workspace lies inside the package directory)
-pf_rosrun() {
-  local exe
-  exe=$(catkin_find --first-only --libexec "$1" "$2" 2>/dev/null)
-  if [ -n "$exe" ] && [ -x "$exe" ]; then
-    shift 2
-    "$exe" "$@"
-  else
-    rosrun "$@"
-  fi
-}

@@ -32,4 +32,4 @@ windows:
         - pf_wait_for_ros; rosrun <%= profile == "1.0" ? "mrs_uav_general" : "mrs_uav_deployment" %> run_nimbro.py $NETWORK_CONFIG ../uav/nimbro.yaml
   - commander:
       panes:
-        - pf_wait_for_ros; pf_rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120
+        - pf_wait_for_ros; rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120

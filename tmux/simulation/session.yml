@@ -42,7 +42,7 @@ windows:
 <% end %>
   - commander:
       panes:
-        - export UAV_NAME=<%= uavs.first %>; pf_wait_for_clock; ROS_NAMESPACE=$UAV_NAME pf_rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120
+        - export UAV_NAME=<%= uavs.first %>; pf_wait_for_clock; ROS_NAMESPACE=$UAV_NAME rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120
   - rosbag:
       panes:
 <% if ENV["PF_ROSBAG"] == "1" %>
@@ -53,5 +53,5 @@ windows:
 <% if ENV["PF_RVIZ"] == "1" %>
   - rviz:
       panes:
-        - pf_wait_for_clock; pf_rosrun rviz rviz -d $(rospack find perception_formation)/rviz/simulation.rviz
+        - pf_wait_for_clock; rosrun rviz rviz -d $(rospack find perception_formation)/rviz/simulation.rviz
 <% end %>

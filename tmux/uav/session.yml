@@ -70,7 +70,7 @@ windows:
         - pf_wait_for_topic /$UAV_NAME/<%= odom %>; roslaunch perception_formation uav.launch UAV_NAME:=$UAV_NAME RUN_TYPE:=uav uav_names:="$PF_UAV_LIST" mrs_profile:=<%= profile %><%= custom.empty? ? "" : " custom_config:=#{custom}" %>
   - commander:
       panes:
-        - pf_wait_for_ros; ROS_NAMESPACE=$UAV_NAME pf_rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120
+        - pf_wait_for_ros; ROS_NAMESPACE=$UAV_NAME rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120
   - rosbag:
       panes:
 <% if ENV["PF_ROSBAG"] == "0" %>

@@ -49,11 +49,19 @@ def test_object_map_finds_the_true_centroid_of_all_detectable_objects():
 
 def test_centroid_memory_is_biased_when_drones_see_different_subsets():
     goals = [f.goal().centroid for f in run_two_drones(CENTROID_MEMORY)]
-    # each drone's memory holds filtered centroids of its own subset, pulled towards the other by the consensus
-    # prediction: the goals lie between the subset centroids (1, 0, 0) and (6, 2, 0), not at the true centroid
+    # each drone's memory holds filtered centroids of its own subset, pulled towards the other drone's by the
+    # consensus prediction: the goals lie on the segment between the subset centroids, each nearer its own subset
+    subset1, subset2 = np.array([1.0, 0.0, 0.0]), np.array([6.0, 2.0, 0.0])
+    direction = (subset2 - subset1) / np.linalg.norm(subset2 - subset1)
+    along = []
     for g in goals:
-        assert np.linalg.norm(g - TRUE_CENTROID) > 0.5
-    assert np.linalg.norm(goals[0] - goals[1]) > 1.0
+        s = (g - subset1).dot(direction)
+        assert np.linalg.norm(subset1 + s * direction - g) < 0.05
+        along.append(s / np.linalg.norm(subset2 - subset1))
+    assert 0.0 < along[0] < 0.5 < along[1] < 1.0
+    for g in goals:
+        assert np.linalg.norm(g - TRUE_CENTROID) > 0.3
+    assert np.linalg.norm(goals[0] - goals[1]) > 0.5
 
 
 def test_centroid_memory_of_one_drone_seeing_everything_is_the_true_centroid():

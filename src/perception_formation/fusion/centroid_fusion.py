@@ -23,15 +23,21 @@ OBJECT_MAP = "object_map"
 MODES = (CENTROID_MEMORY, OBJECT_MAP)
 
 
+#: default (q, r) of the network filter per mode. centroid_memory: the thesis' values; its measurement (the centroid
+#: of what is visible) jumps whenever the visible subset changes, which only a large r absorbs. object_map: the map
+#: centroid's own covariance describes the measurement, so q and r only need to be small (docs/fusion.md).
+KALMAN_DEFAULTS = {CENTROID_MEMORY: (0.1, 5.0), OBJECT_MAP: (1e-3, 1e-3)}
+
+
 class FusionConfig:
-    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these)."""
+    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these); q, r default per mode."""
 
     def __init__(
         self,
         mode=OBJECT_MAP,
         averaging=INFORMATION,
-        q=1e-3,
-        r=1e-3,
+        q=None,
+        r=None,
         p0=1.0,
         memory_size=20,
         neighbour_timeout=2.0,
@@ -50,7 +56,10 @@ class FusionConfig:
             raise ValueError("mode must be one of %s, got %r" % (MODES, mode))
         self.mode = mode
         self.averaging = averaging
-        self.q, self.r, self.p0 = q, r, p0
+        default_q, default_r = KALMAN_DEFAULTS[mode]
+        self.q = default_q if q is None else q
+        self.r = default_r if r is None else r
+        self.p0 = p0
         self.memory_size = memory_size
         self.neighbour_timeout = neighbour_timeout
         self.max_extrapolation = max_extrapolation

@@ -69,7 +69,7 @@ def run(
     seed=1,
     settle=10.0,
     false_positive=(30.0, 31.0),
-    config=None,
+    filter_values=None,
     localisation_sigma=0.1,
     scenario="objects",
 ):
@@ -77,12 +77,13 @@ def run(
 
     scenario "objects": the six objects above, each drone sees a changing subset. scenario "one_target": a single
     object that drone 1 sees well, drone 2 sees with 5x the noise half of the time, the others never (this is where
-    the averaging of the network filter matters)."""
+    the averaging of the network filter matters). filter_values: optional (q, r) instead of the mode's defaults;
+    localisation_sigma [m]: per-drone constant offset of everything the drone measures (localisation error)."""
     rng = np.random.RandomState(seed)
     offsets = [rng.normal(0.0, localisation_sigma, 3) * np.array([1.0, 1.0, 0.5]) for _ in range(num_drones)]
     names = ["uav%d" % (i + 1) for i in range(num_drones)]
-    cfg = config if config is not None else FusionConfig()
-    cfg.mode, cfg.averaging = mode, averaging
+    q, r = filter_values if filter_values is not None else (None, None)
+    cfg = FusionConfig(mode=mode, averaging=averaging, q=q, r=r)
     fusions = [CentroidFusion(n, names, cfg) for n in names]
     truth = detectable_centroid(num_drones, duration) if scenario == "objects" else ONE_TARGET[1]
     in_flight = []  # (arrival time, receiver index, SharedEstimate, objects)
@@ -139,37 +140,53 @@ def run(
     }
 
 
-def table(scenario, seeds=(1, 2, 3), duration=60.0, config_factory=FusionConfig):
+def table(scenario, modes, filter_values=None, localisation_sigma=0.1, seeds=(1, 2, 3), duration=60.0):
+    """Mean metrics over the seeds for every mode and averaging: [(mode, averaging, metrics)]."""
     rows = []
-    modes = MODES if scenario == "objects" else (CENTROID_MEMORY,)
     for mode in modes:
         for averaging in AVERAGINGS:
             runs = [
-                run(mode, averaging, seed=s, duration=duration, config=config_factory(), scenario=scenario)
+                run(
+                    mode,
+                    averaging,
+                    seed=s,
+                    duration=duration,
+                    filter_values=filter_values,
+                    scenario=scenario,
+                    localisation_sigma=localisation_sigma,
+                )
                 for s in seeds
             ]
             rows.append((mode, averaging, {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}))
     return rows
 
 
-def thesis_config():
-    """The thesis' filter values (q = 0.1, r = 5)."""
-    return FusionConfig(q=0.1, r=5.0)
+THESIS_VALUES = (0.1, 5.0)
+SMALL_VALUES = (1e-3, 1e-3)
+EXPERIMENTS = (
+    # (title, scenario, modes, filter values (None = the mode's defaults), localisation sigma)
+    ("averaging, camera noise only, q = r = 1e-3", "one_target", (CENTROID_MEMORY,), SMALL_VALUES, 0.0),
+    ("averaging, camera noise only, thesis q = 0.1, r = 5", "one_target", (CENTROID_MEMORY,), THESIS_VALUES, 0.0),
+    ("averaging, + 0.1 m localisation offsets, q = r = 1e-3", "one_target", (CENTROID_MEMORY,), SMALL_VALUES, 0.1),
+    ("averaging, + 0.1 m localisation offsets, thesis values", "one_target", (CENTROID_MEMORY,), THESIS_VALUES, 0.1),
+    ("modes, different subsets, each mode's defaults", "objects", MODES, None, 0.1),
+    ("modes, different subsets, q = r = 1e-3 for both", "objects", (CENTROID_MEMORY,), SMALL_VALUES, 0.1),
+)
 
 
 def main():
-    for label, factory in (("defaults", FusionConfig), ("thesis q = 0.1, r = 5", thesis_config)):
-        for scenario in ("one_target", "objects"):
-            print("scenario %s, %s, 3 seeds x 60 s" % (scenario, label))
+    for title, scenario, modes, values, sigma in EXPERIMENTS:
+        print("%s (scenario %s, 3 seeds x 60 s)" % (title, scenario))
+        print(
+            "%-16s %-12s %10s %13s %10s %13s"
+            % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees", "disagreement")
+        )
+        for mode, averaging, m in table(scenario, modes, values, sigma):
             print(
-                "%-16s %-12s %10s %13s %10s %13s"
-                % ("mode", "averaging", "goal_rmse", "estimate_rmse", "nees", "disagreement")
+                "%-16s %-12s %10.4f %13.4f %10.4g %13.4f"
+                % (mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"]),
+                flush=True,
             )
-            for mode, averaging, m in table(scenario, config_factory=factory):
-                print(
-                    "%-16s %-12s %10.4f %13.4f %10.4g %13.4f"
-                    % (mode, averaging, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["disagreement"])
-                )
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ from geometry_msgs.msg import Point
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
-from perception_formation.fusion.centroid_fusion import MODES, OBJECT_MAP, CentroidFusion, FusionConfig
+from perception_formation.fusion.centroid_fusion import KALMAN_DEFAULTS, MODES, OBJECT_MAP, CentroidFusion, FusionConfig
 from perception_formation.fusion.ellipsoid import confidence_scale, covariance_ellipsoid
 from perception_formation.fusion.input_validation import ClockWatch, StampPolicy, all_finite, is_covariance
 from perception_formation.fusion.network_filter import AVERAGINGS, INFORMATION, SharedEstimate
@@ -105,8 +105,8 @@ class SensFuse(Component):
         config = FusionConfig(
             mode=mode,
             averaging=averaging,
-            q=number("kalman/q", 1e-3, _positive, "[m^2 per step]"),
-            r=number("kalman/r", 1e-3, _positive, "[m^2]"),
+            q=number("kalman/q", KALMAN_DEFAULTS[mode][0], _positive, "[m^2 per step]"),
+            r=number("kalman/r", KALMAN_DEFAULTS[mode][1], _positive, "[m^2]"),
             p0=number("kalman/p0", 1.0, _positive),
             memory_size=number("memory_size", 20, (lambda n: n >= 1, ">= 1"), "", int),
             neighbour_timeout=neighbour_timeout,

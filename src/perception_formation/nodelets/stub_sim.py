@@ -197,6 +197,10 @@ class StubSim(Component):
         self.camera_info = self._camera_info_template()
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
+        if self.publish_clock and not rospy.get_param("/use_sim_time", False):
+            rospy.logwarn(
+                "[%s] publishing /clock but /use_sim_time is not true: other nodes will use wall time" % self.name
+            )
         self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
         self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)

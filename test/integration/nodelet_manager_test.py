@@ -62,10 +62,9 @@ class NodeletManagerTest(unittest.TestCase):
                 self.assertIn("/UAV/" + topic, topics, "%s does not publish %s" % (uav, topic))
             for service in REQUIRED_SERVICES:
                 self.assertIn("/UAV/" + service, servs, "%s does not offer %s" % (uav, service))
-            interfaces[uav] = (
-                topics - {"/UAV/rosout"},
-                {s for s in servs if not re.search("get_loggers|set_logger_level", s)},
-            )
+            # per-process services (rospy's logger services, tf2_ros' tf2_frames) belong to the process
+            node_level = re.compile(r"/(get_loggers|set_logger_level|tf2_frames)$")
+            interfaces[uav] = (topics - {"/UAV/rosout"}, {s for s in servs if not node_level.search(s)})
         reference = interfaces["uav4"]
         for uav in MANAGED + STANDALONE:
             self.assertEqual(interfaces[uav][0], reference[0], "topics of %s differ from standalone uav4" % uav)

@@ -103,6 +103,26 @@ def test_object_map_associates_by_colour_and_distance_and_confirms_after_k_hits(
     assert len(m.objects) == 1
 
 
+def test_object_map_keeps_one_track_when_a_well_known_object_is_seen_a_few_cm_off():
+    """Hundreds of hits shrink a track's covariance to millimetres; a detection with a 9 cm systematic error
+    (drone localisation, a cube's side face) must still join it instead of spawning a duplicate object."""
+    m = ObjectMap(
+        16.27, confirm_hits=3, confirm_time=0.0, process_noise=0.0, tentative_timeout=1.0, association_noise=0.0625
+    )
+    r = 1e-4 * np.eye(3)  # 1 cm camera noise
+    for k in range(300):
+        m.add_detections([("red", [2.0, 4.0, 0.15], r)], 0.033 * k)
+    m.add_detections([("red", [2.08, 4.04, 0.15], r)], 10.0)
+    assert len(m.objects) == 1
+    m.add_detections([("red", [3.5, 4.0, 0.15], r)], 10.1)  # 1.5 m away: another object
+    assert len(m.objects) == 2
+    without = ObjectMap(16.27, confirm_hits=3, confirm_time=0.0, process_noise=0.0, tentative_timeout=1.0)
+    for k in range(300):
+        without.add_detections([("red", [2.0, 4.0, 0.15], r)], 0.033 * k)
+    without.add_detections([("red", [2.08, 4.04, 0.15], r)], 10.0)
+    assert len(without.objects) == 2  # the failure the association noise prevents
+
+
 def test_merge_adds_information_of_the_same_object_seen_by_two_drones():
     r = 0.02 * np.eye(3)
     mine = [MapObject(0, "red", [0.0, 0.0, 0.0], r, 10, True)]

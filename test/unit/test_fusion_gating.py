@@ -1,6 +1,7 @@
 """Mahalanobis gate: a false positive (thesis Fig. 5.14) is rejected, a real jump is accepted after confirmation."""
 
 import numpy as np
+import pytest
 
 from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, OBJECT_MAP, CentroidFusion, FusionConfig
 from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT, JumpConfirmingGate
@@ -65,11 +66,22 @@ def test_centroid_memory_keeps_a_frame_with_a_hanging_object_out_of_the_memory()
     for k in range(60):
         f.add_detections(_frame(OBJECTS, rng), k / 30.0)
     goal_before = f.goal().centroid
-    hanging = ("red", np.array([1.2, 0.5, 4.7]), 0.03**2 * np.eye(3))
+    hanging = ("red", np.array([1.2, 0.5, 1.2]), 0.03**2 * np.eye(3))  # low enough to pass the height filter
     for k in range(3):
         assert f.add_detections(_frame(OBJECTS, rng) + [hanging], 2.0 + k / 30.0) == REJECT
     assert np.linalg.norm(f.goal().centroid - goal_before) < 0.02
     np.testing.assert_allclose(f.goal().centroid, [1.0, 2.0 / 3.0, 0.0], atol=0.03)
+
+
+@pytest.mark.parametrize("mode", [CENTROID_MEMORY, OBJECT_MAP])
+def test_detections_high_above_the_ground_are_dropped(mode):
+    rng = np.random.RandomState(5)
+    f = CentroidFusion("uav1", ["uav1"], FusionConfig(mode=mode, max_object_height=1.5))
+    airborne = ("red", np.array([0.5, 0.5, 4.0]), 0.01**2 * np.eye(3))  # hanging 1 m under a drone at 5 m
+    for k in range(90):
+        f.add_detections(_frame(OBJECTS, rng) + [airborne], k / 30.0)
+    assert f.rejected_airborne == 90
+    np.testing.assert_allclose(f.goal().centroid[:2], [1.0, 2.0 / 3.0], atol=0.05)
 
 
 def test_object_map_never_confirms_a_false_positive_that_moves_with_the_drone():

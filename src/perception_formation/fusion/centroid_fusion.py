@@ -48,6 +48,8 @@ class FusionConfig:
         confirm_time=1.0,
         object_process_noise=1e-4,
         localisation_noise=0.0625,
+        association_noise=0.0025,
+        max_object_height=1.5,
         tentative_timeout=2.0,
         min_radius=4.0,
         radius_scale=0.5,
@@ -69,6 +71,8 @@ class FusionConfig:
         self.confirm_time = confirm_time
         self.object_process_noise = object_process_noise
         self.localisation_noise = localisation_noise
+        self.association_noise = association_noise
+        self.max_object_height = max_object_height
         self.tentative_timeout = tentative_timeout
         self.min_radius = min_radius
         self.radius_scale = radius_scale
@@ -107,11 +111,13 @@ class CentroidFusion:
             config.confirm_time,
             config.object_process_noise,
             config.tentative_timeout,
+            config.association_noise,
         )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.neighbour_objects = {}  # name -> (stamp, [MapObject])
         self.last_map_info = float("-inf")
         self.rejected = 0
+        self.rejected_airborne = 0  # detections too high above the ground to be an object lying on it
 
     def clear(self):
         """Forget estimate, memory, map and neighbours (clear service, clock jump)."""
@@ -137,6 +143,9 @@ class CentroidFusion:
     def add_detections(self, detections, stamp):
         """One own camera frame: list of (colour, position (3,), covariance 3x3), possibly empty. Returns the
         network filter's decision, or None when there was nothing to fuse."""
+        grounded = [d for d in detections if d[1][2] <= self.config.max_object_height]
+        self.rejected_airborne += len(detections) - len(grounded)
+        detections = grounded
         if self.config.mode == CENTROID_MEMORY:
             return self._memory_frame(detections, stamp)
         if detections:

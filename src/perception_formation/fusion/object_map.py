@@ -31,25 +31,30 @@ class ObjectMap:
     """gate_chi2: association gate; an object counts (is confirmed) after confirm_hits associated detections spread
     over at least confirm_time [s] (a false positive that moves with the drone, thesis Fig. 5.14, leaves the gate of
     a static object before that); process_noise [m^2/s]: how fast a static object's estimate may drift;
-    tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped."""
+    tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped; association_noise [m^2]:
+    systematic error of one detection (drone localisation, a cube's side faces, a blob cut by the image border) that
+    the camera-noise covariance lacks; it widens the association gate only, otherwise a track whose covariance has
+    shrunk to millimetres after hundreds of hits would refuse a detection a few centimetres off and spawn a duplicate."""
 
-    def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout):
+    def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout, association_noise=0.0):
         if not (
             gate_chi2 > 0.0
             and confirm_hits >= 1
             and confirm_time >= 0.0
             and process_noise >= 0.0
             and tentative_timeout > 0.0
+            and association_noise >= 0.0
         ):
             raise ValueError(
                 "gate_chi2 > 0, confirm_hits >= 1, confirm_time >= 0, process_noise >= 0 and "
-                "tentative_timeout > 0 required"
+                "tentative_timeout > 0 and association_noise >= 0 required"
             )
         self.gate_chi2 = float(gate_chi2)
         self.confirm_hits = int(confirm_hits)
         self.confirm_time = float(confirm_time)
         self.process_noise = float(process_noise)
         self.tentative_timeout = float(tentative_timeout)
+        self.association_noise = float(association_noise) * np.eye(3)
         self.clear()
 
     def clear(self):
@@ -74,7 +79,7 @@ class ObjectMap:
         for d, (color, z, r) in enumerate(detections):
             for k, o in enumerate(self.objects):
                 if o.color == color:
-                    d2 = mahalanobis_squared(z - o.position, o.covariance + r)
+                    d2 = mahalanobis_squared(z - o.position, o.covariance + r + self.association_noise)
                     if d2 <= self.gate_chi2:
                         pairs.append((not o.confirmed, d2, d, k))
         used_d, used_k = set(), set()

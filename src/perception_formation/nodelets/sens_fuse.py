@@ -118,6 +118,8 @@ class SensFuse(Component):
             object_process_noise=number("object_map/process_noise", 1e-4, _non_negative, "[m^2/s]"),
             tentative_timeout=number("object_map/tentative_timeout", 2.0, _positive, "[s]"),
             localisation_noise=number("object_map/localisation_noise", 0.0625, _non_negative, "[m^2]"),
+            association_noise=number("object_map/association_noise", 0.0025, _non_negative, "[m^2]"),
+            max_object_height=number("max_object_height", 1.5, _positive, "[m] above the world origin"),
             min_radius=number("formation/min_radius", 4.0, _positive, "[m]"),
             radius_scale=number("formation/radius_scale", 0.5, _non_negative),
         )

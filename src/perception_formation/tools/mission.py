@@ -264,6 +264,7 @@ class Mission:
         self.result_reason = ""
         self.events = rospy.Publisher("/mission/events", String, queue_size=20, latch=False)
         self.stable_history = []
+        self.last_progress = 0.0
 
     # -- set-up ------------------------------------------------------------------------------------------------
     def connect(self, timeout):
@@ -395,22 +396,37 @@ class Mission:
             lambda: all(p[2] > height for p in self.team.position.values()), 60.0, "all drones above %.1f m" % height
         )
 
-    def estimate_stable(self):
-        """Every drone has a valid, non-ageing estimate, they agree, and it stopped moving for 3 s."""
+    def team_estimate(self):
+        """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree."""
         estimates = self.team.estimates()
         if len(estimates) < len(self.args.uavs) or not all(e.valid and not e.ageing for e in estimates.values()):
-            self.stable_history = []
-            return False
+            return None
         points = np.array([[e.position.x, e.position.y] for e in estimates.values()])
         centre = points.mean(axis=0)
-        self.stable_history.append((self.now(), centre))
-        self.stable_history = [(t, c) for t, c in self.stable_history if self.now() - t <= 3.0]
-        agree = float(np.max(np.linalg.norm(points - centre, axis=1))) < 0.3
-        spread = max(float(np.linalg.norm(c - centre)) for _, c in self.stable_history)
-        long_enough = self.now() - self.stable_history[0][0] >= 2.5
-        return agree and spread < 0.15 and long_enough
+        if float(np.max(np.linalg.norm(points - centre, axis=1))) > 0.3:
+            return None
+        return centre, min(e.num_objects for e in estimates.values())
+
+    def estimate_settled(self, settle_time):
+        """The team agrees, and neither the number of objects nor the centroid changed for settle_time seconds."""
+        current = self.team_estimate()
+        now = self.now()
+        if current is None:
+            self.stable_history = []
+            return False
+        centre, count = current
+        if self.stable_history and self.stable_history[0][2] != count:
+            self.stable_history = []
+        self.stable_history.append((now, centre, count))
+        moved = max(float(np.linalg.norm(c - centre)) for _, c, _ in self.stable_history)
+        if moved > 0.2:
+            self.stable_history = [(now, centre, count)]
+        return now - self.stable_history[0][0] >= settle_time
 
     def search(self):
+        """Automatic circle around the drones' centroid; once objects are seen, the circle is re-centred on the
+        fused centroid (the thesis' manual offsets, automated) and the search goes on until the objects found stop
+        changing for a whole lap; without any detection the circle widens by 1 m per lap up to --search-radius."""
         from geometry_msgs.msg import Point
 
         from perception_formation.msg import MotionState
@@ -426,16 +442,45 @@ class Mission:
         self.set_flag(SetFlagRequest.FLAG_IGNORE, True)
         self.set_flag(SetFlagRequest.FLAG_AUTOMATIC, True)
         self.set_flag(SetFlagRequest.FLAG_MOTION, True)
-        while True:
-            lap = max(30.0, 2.0 * math.pi * radius / 0.25)  # one circle at the search speed, then widen
-            if self.wait_until(self.estimate_stable, lap, "a stable fused estimate at search radius %.0f m" % radius):
-                return True
-            if radius + 1.0 > self.args.search_radius or self.now() > self.args.duration:
-                self.result_reason = "objects not found within search radius %.1f m" % self.args.search_radius
+        speed = 0.222  # [m/s] the virtual point's speed (motion_optimizer search_circle/linear_speed default)
+        centre = None
+        lap_start = self.now()
+        while not self.rospy.is_shutdown():
+            lap = 2.0 * math.pi * radius / speed
+            if self.now() > self.args.duration:
+                self.result_reason = "search did not settle within --duration %.0f s" % self.args.duration
                 return False
-            radius += 1.0
-            self.call_all("set_search_circle", True, radius, False, Point())
-            print("[mission] widening the search circle to %.0f m" % radius, flush=True)
+            current = self.team_estimate()
+            if current is not None:
+                found, count = current
+                if centre is None or float(np.linalg.norm(found - centre)) > 1.0:
+                    centre = found
+                    self.call_all("set_search_circle", False, radius, True, Point(x=centre[0], y=centre[1]))
+                    print(
+                        "[mission] %d objects found; search circle re-centred on (%.1f, %.1f)"
+                        % (count, centre[0], centre[1]),
+                        flush=True,
+                    )
+                    self.stable_history = []
+                if self.estimate_settled(max(20.0, lap)):
+                    print(
+                        "[mission] estimate settled: %d objects around (%.2f, %.2f)" % (count, found[0], found[1]),
+                        flush=True,
+                    )
+                    return True
+            elif centre is None and self.now() - lap_start > lap:
+                if radius + 1.0 > self.args.search_radius:
+                    self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
+                    return False
+                radius += 1.0
+                lap_start = self.now()
+                self.call_all("set_search_circle", True, radius, False, Point())
+                print("[mission] nothing found: widening the search circle to %.0f m" % radius, flush=True)
+            if time.time() - self.last_progress > 2.0:
+                self.last_progress = time.time()
+                self.print_progress()
+            time.sleep(0.1)
+        return False
 
     def form_formation(self):
         from perception_formation.msg import MotionState

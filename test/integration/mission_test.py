@@ -12,19 +12,31 @@ import rostest
 
 from perception_formation.tools import mission
 
+WORLD = None  # from the .test file's args
+
 
 class MissionTest(unittest.TestCase):
     def test_mission_meets_the_acceptance_numbers(self):
         uavs = rospy.get_param("/uav_names")
-        world = rospy.get_param("~world")
+        world = WORLD
         out = tempfile.mkdtemp(prefix="pf_mission_%d_" % len(uavs))
         code = mission.main(["--attach", "--uavs"] + uavs + ["--world", world, "--out", out])
         with open(os.path.join(out, "metrics.json")) as handle:
             metrics = json.load(handle)
-        summary = {k: metrics.get(k) for k in ("mission_success", "centroid_error_m", "time_to_formation_s",
-                                               "formation_rms_error_m", "min_pairwise_distance_m",
-                                               "references_outside_safety_area", "nonfinite_references",
-                                               "achieved_real_time_factor", "e2e_latency_ms")}
+        summary = {
+            k: metrics.get(k)
+            for k in (
+                "mission_success",
+                "centroid_error_m",
+                "time_to_formation_s",
+                "formation_rms_error_m",
+                "min_pairwise_distance_m",
+                "references_outside_safety_area",
+                "nonfinite_references",
+                "achieved_real_time_factor",
+                "e2e_latency_ms",
+            )
+        }
         sys.stderr.write("mission metrics (%s): %s\n" % (out, json.dumps(summary)))
         safety_distance = rospy.get_param("/%s/motion_optimizer/safety_distance" % uavs[0])
         self.assertEqual(code, 0)
@@ -42,4 +54,5 @@ class MissionTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
+    WORLD = rospy.myargv()[1]
     rostest.rosrun("perception_formation", "mission", MissionTest)

@@ -16,14 +16,12 @@ def test_catkin_build_in_fresh_workspace(tmp_path):
     os.symlink(REPO, str(src / "perception_formation"))
     os.symlink(os.path.join(REPO, "compat", "mrs_msgs"), str(src / "mrs_msgs"))
     env = {k: v for k, v in os.environ.items() if k not in ("CMAKE_PREFIX_PATH", "ROS_PACKAGE_PATH", "PYTHONPATH")}
-    run = lambda *cmd: subprocess.run(
-        cmd,
-        cwd=str(tmp_path),
-        env=env,
-        stdout=subprocess.PIPE,  # noqa: E731
-        stderr=subprocess.STDOUT,
-        timeout=600,
-    )
+
+    def run(*cmd):
+        return subprocess.run(
+            cmd, cwd=str(tmp_path), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=600
+        )
+
     assert run("catkin", "init").returncode == 0
     assert run("catkin", "config", "--cmake-args", "-DPYTHON_EXECUTABLE=/usr/bin/python3").returncode == 0
     build = run("catkin", "build", "--no-status", "--no-notify")

@@ -34,7 +34,7 @@ class ObjectMap:
     tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped; association_noise [m^2]:
     systematic error of one detection (drone localisation, a cube's side faces, a blob cut by the image border) that
     the camera-noise covariance lacks; it widens the association gate only, otherwise a track whose covariance has
-    shrunk to millimetres after hundreds of hits would refuse a detection a few centimetres off and spawn a duplicate."""
+    shrunk to millimetres after hundreds of hits would refuse a detection a few cm off and spawn a duplicate."""
 
     def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout, association_noise=0.0):
         if not (

@@ -179,11 +179,14 @@ class CentroidFusion:
         return result
 
     # -- object_map mode -------------------------------------------------------------------------------------------
-    def merged_map(self, now):
+    def merged_map(self):
+        """Own confirmed objects merged with every neighbour's last shared map. The objects are static, so a
+        neighbour's map stays valid knowledge when its messages pause (a lossy link, a failed drone); dropping it
+        after the estimate timeout would make the object count, and with it the centroid, flicker."""
         maps = [self.map.confirmed()]
         for name in sorted(self.neighbour_objects):
-            t, objects = self.neighbour_objects[name]
-            if objects and abs(now - t) <= self.config.neighbour_timeout:
+            _, objects = self.neighbour_objects[name]
+            if objects:
                 maps.append(objects)
         return merge_maps(maps, self.config.gate_chi2, self.config.localisation_noise)
 
@@ -194,7 +197,7 @@ class CentroidFusion:
                 newest = max(newest, t)
         if newest <= self.filter.stamp or not np.isfinite(newest):
             return None
-        merged = self.merged_map(stamp)
+        merged = self.merged_map()
         z, cov = map_centroid(merged)
         if z is None:
             return None

@@ -408,19 +408,18 @@ class Mission:
         return centre, min(e.num_objects for e in estimates.values())
 
     def estimate_settled(self, settle_time):
-        """The team agrees, and neither the number of objects nor the centroid changed for settle_time seconds."""
+        """The team agrees and its centroid stayed within 0.25 m for settle_time seconds (a newly found object
+        moves the centroid by more than that, so the search goes on while objects are still being found)."""
         current = self.team_estimate()
         now = self.now()
         if current is None:
             self.stable_history = []
             return False
-        centre, count = current
-        if self.stable_history and self.stable_history[0][2] != count:
-            self.stable_history = []
-        self.stable_history.append((now, centre, count))
-        moved = max(float(np.linalg.norm(c - centre)) for _, c, _ in self.stable_history)
-        if moved > 0.2:
-            self.stable_history = [(now, centre, count)]
+        centre, _ = current
+        self.stable_history.append((now, centre))
+        anchor = self.stable_history[0][1]
+        if float(np.linalg.norm(centre - anchor)) > 0.25:
+            self.stable_history = [(now, centre)]
         return now - self.stable_history[0][0] >= settle_time
 
     def search(self):

@@ -10,6 +10,10 @@ SetSearchCircle, GetState) and as the original's std_srvs/Trigger toggles, which
 
 `motion_optimizer/cost` is a std_msgs/Float64MultiArray: data = [total, smoothness, attraction, goal_dip,
 neighbours, observation], the labels in layout.dim[0].label (comma separated), for plotting.
+
+`motion_optimizer/markers` (visualization_msgs/MarkerArray, world frame, published each control tick only while
+subscribed) shows the claimed slot (sphere), the current goal point (cube) and an arrow from the drone to the last
+reference sent, in the drone's colour, namespaces `slot`, `goal`, `reference`, marker id = the drone's index.
 """
 
 import math
@@ -24,6 +28,7 @@ from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvRequest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
 from std_srvs.srv import Trigger, TriggerResponse
+from visualization_msgs.msg import Marker, MarkerArray
 
 from perception_formation.control import motion_modes
 from perception_formation.control.cost import TERM_NAMES, CostWeights
@@ -35,6 +40,7 @@ from perception_formation.control.optimizer import VARIANTS, FormationOptimizer
 from perception_formation.control.safety_filter import SafetyFilter
 from perception_formation.control.search_circle import SearchCircle
 from perception_formation.msg import DetectionArray, FormationClaim, FormationGoal, MotionState
+from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.safety_area import SafetyArea
@@ -60,6 +66,10 @@ FLAG_IDS = {
 }
 #: detections closer than this [m] are taken for the same object in the observation term's object memory
 OBJECT_MERGE_DISTANCE = 0.5
+#: Marker sizes [m]: slot sphere diameter, goal cube edge, reference arrow (shaft diameter, head diameter, head length).
+SLOT_SIZE = 1.0
+GOAL_SIZE = 0.3
+ARROW_SIZE = (0.1, 0.25, 0.3)
 _WARN = 5.0
 _NAN = float("nan")
 
@@ -345,6 +355,7 @@ class MotionOptimizer(Component):
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
         self.pub_cost = rospy.Publisher(self.private("cost"), Float64MultiArray, queue_size=1)
         self.pub_reference_record = rospy.Publisher(self.private("reference"), ReferenceStamped, queue_size=5)
+        self.pub_markers = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         reference_name = self.relative("control_manager/reference")
         self.sender = None
         self.pub_reference = None
@@ -516,6 +527,9 @@ class MotionOptimizer(Component):
             self._publish_cost(result)
             if self.controller.modes.key() != self._published_key:
                 self._publish_state()
+            markers = self._markers(own, result) if self.pub_markers.get_num_connections() > 0 else None
+        if markers is not None:
+            self.pub_markers.publish(markers)
         if send:
             self._send_reference(result.reference, result.heading, decision_stamp)
 
@@ -551,6 +565,26 @@ class MotionOptimizer(Component):
         slot = result.slot_position
         msg.slot_position = _point(None if slot is None else (slot[0], slot[1], self.controller.formation_height))
         self.pub_claim.publish(msg)
+
+    def _markers(self, own, result):
+        """Slot, goal point and the arrow to the last reference; a missing one is left to expire."""
+        stamp = rospy.Time.now()
+        index = mk.drone_index(self.uav_name, self.uav_names)
+        height = self.controller.formation_height
+        out = MarkerArray()
+        if result.slot_position is not None:
+            color = mk.drone_color(self.uav_name, self.uav_names, 0.35)
+            slot = mk.make_marker(self.world_frame, stamp, "slot", index, Marker.SPHERE, color, (SLOT_SIZE,) * 3)
+            out.markers.append(mk.at(slot, (result.slot_position[0], result.slot_position[1], height)))
+        if result.goal_point is not None:
+            color = mk.drone_color(self.uav_name, self.uav_names, 0.9)
+            goal = mk.make_marker(self.world_frame, stamp, "goal", index, Marker.CUBE, color, (GOAL_SIZE,) * 3)
+            out.markers.append(mk.at(goal, (result.goal_point[0], result.goal_point[1], height)))
+        if self.last_reference is not None:
+            color = mk.drone_color(self.uav_name, self.uav_names)
+            arrow = mk.make_marker(self.world_frame, stamp, "reference", index, Marker.ARROW, color, ARROW_SIZE)
+            out.markers.append(mk.through(arrow, [own, self.last_reference]))
+        return out
 
     def _publish_cost(self, result):
         msg = Float64MultiArray()

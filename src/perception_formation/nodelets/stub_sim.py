@@ -3,6 +3,10 @@
 Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
 driven by the wall clock at the requested real-time factor and publishes /clock, odometry, tf and the rendered
 cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls at once.
+
+For RViz it links every drone's origin frame to the first drone's by an identity static transform (the origins
+coincide) and, while subscribed, publishes `/stub_sim/markers`: each drone's body at its true pose, its name,
+and its camera's footprint on the ground.
 """
 
 import json
@@ -25,10 +29,12 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
+from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
+from perception_formation.sim.footprint import ground_footprint
 from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN, RGBDRenderer
 from perception_formation.sim.simulation import CAMERA_OFFSET_FCU, Faults, Simulation
 from perception_formation.sim.world import load_world, resolve_world_path
@@ -36,6 +42,10 @@ from perception_formation.sim.world import load_world, resolve_world_path
 PHYSICS_RATE = 100.0
 SLOW_ODOM_RATE = 2.0
 GROUND_TRUTH_RATE = 20.0
+MARKER_RATE = 5.0
+#: Drone body marker (x, y, z) [m], and the height [m] of footprint lines above the ground (clear of the grid).
+BODY_SIZE = (0.6, 0.6, 0.15)
+FOOTPRINT_LIFT = 0.02
 #: Wall seconds over which the achieved real-time factor is measured and published.
 RTF_WINDOW = 2.0
 #: Physics steps run at most per loop pass; beyond that the simulation lags rather than bursts.
@@ -204,6 +214,7 @@ class StubSim(Component):
         self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
         self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)
+        self.markers_pub = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
@@ -286,6 +297,13 @@ class StubSim(Component):
             t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = CAMERA_OFFSET_FCU
             t.transform.rotation.x, t.transform.rotation.y = qx, qy
             t.transform.rotation.z, t.transform.rotation.w = qz, qw
+            mounts.append(t)
+        for drone in self.sim.drones[1:]:
+            t = TransformStamped()
+            t.header.stamp = stamp
+            t.header.frame_id = frame
+            t.child_frame_id = self.wires[drone.name].origin_frame
+            t.transform.rotation.w = 1.0
             mounts.append(t)
         self.static_tf.sendTransform(mounts)
 
@@ -438,6 +456,8 @@ class StubSim(Component):
             self.tf_pub.sendTransform(transforms)
         if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
             self._publish_ground_truth(stamp, states)
+        if self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0 and self.markers_pub.get_num_connections() > 0:
+            self._publish_markers(stamp)
         for a, b, dist in collisions:
             rospy.logwarn(
                 "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
@@ -456,6 +476,34 @@ class StubSim(Component):
             pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
             msg.poses.append(pose)
         self.gt_pub.publish(msg)
+
+    def _publish_markers(self, stamp):
+        """Every drone's body (grey once failed), name and camera footprint (while its camera runs)."""
+        with self.lock:
+            drones = [
+                (d.name, d.body.true_position(), d.body.true_rotation(), d.camera_pose(), d.failed, d.camera_running)
+                for d in self.sim.drones
+            ]
+        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
+        fleet = [d.name for d in self.sim.drones]
+        out = MarkerArray()
+        for name, pos, rot, camera, failed, camera_running in drones:
+            index = mk.drone_index(name, fleet)
+            color = (0.4, 0.4, 0.4, 1.0) if failed else mk.drone_color(name, fleet)
+            body = mk.at(mk.make_marker(frame, stamp, "bodies", index, Marker.CUBE, color, BODY_SIZE), pos)
+            q = _quaternion(rot)
+            body.pose.orientation.x, body.pose.orientation.y, body.pose.orientation.z, body.pose.orientation.w = q
+            label = mk.make_marker(
+                frame, stamp, "names", index, Marker.TEXT_VIEW_FACING, (1.0, 1.0, 1.0, 1.0), (0, 0, 0.5)
+            )
+            label.text = name
+            out.markers += [body, mk.at(label, (pos[0], pos[1], pos[2] + 0.6))]
+            corners = ground_footprint(camera, self.sensor) if camera_running else None
+            if corners is not None:
+                corners[:, 2] += FOOTPRINT_LIFT
+                line = mk.make_marker(frame, stamp, "footprints", index, Marker.LINE_STRIP, color, (0.06, 0, 0))
+                out.markers.append(mk.through(line, list(corners) + [corners[0]]))
+        self.markers_pub.publish(out)
 
     def _publish_camera(self, drone):
         with self.lock:

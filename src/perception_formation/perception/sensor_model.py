@@ -90,7 +90,7 @@ class RGBDSensorModel:
 
     @classmethod
     def realsense_d435(cls, width=640, height=480, **noise):
-        """Default intrinsics of a RealSense D435 colour stream (69 x 42 deg FOV), scaled to width x height."""
+        """RealSense D435 colour intrinsics at 640x480 (fx = fy = 615 px: 55 x 43 deg), scaled to width x height."""
         fx = 615.0 * width / 640.0
         fy = 615.0 * height / 480.0
         return cls(fx, fy, (width - 1) / 2.0, (height - 1) / 2.0, width, height, **noise)

@@ -37,7 +37,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>tmux</exec_depend>
-  <exec_depend>tmuxinator</exec_depend>
   <exec_depend>rviz</exec_depend>
 
   <test_depend>rostest</test_depend>

@@ -36,7 +36,7 @@ def parse_args(argv):
     parser.add_argument("--world", default="grass_plane_color_boxes", help="world name or YAML path")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--rtf", type=float, default=1.0, help="real-time factor of the simulation")
-    parser.add_argument("--duration", type=float, default=400.0, help="maximum simulated mission time [s]")
+    parser.add_argument("--duration", type=float, default=600.0, help="maximum simulated mission time [s]")
     parser.add_argument(
         "--search-radius",
         type=float,
@@ -44,6 +44,7 @@ def parse_args(argv):
         help="largest radius [m] of the searching circle before the search gives up",
     )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
+    parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")
     parser.add_argument("--hold", type=float, default=20.0, help="time [s] the formation is held before landing")
     parser.add_argument("--formation-timeout", type=float, default=60.0)
     parser.add_argument("--slot-tolerance", type=float, default=0.5, help="[m] a drone within this holds its slot")
@@ -57,6 +58,8 @@ def parse_args(argv):
     args = parser.parse_args(argv)
     if len(set(args.uavs)) != len(args.uavs) or not args.uavs:
         parser.error("--uavs must list distinct drone names")
+    if not args.search_step > 0:
+        parser.error("--search-step must be > 0")
     if not (args.rtf > 0 and math.isfinite(args.rtf)):
         parser.error("--rtf must be > 0")
     if args.search_radius < args.initial_search_radius or args.initial_search_radius < 1.0:
@@ -263,8 +266,6 @@ class Mission:
         self.phase_start = 0.0
         self.result_reason = ""
         self.events = rospy.Publisher("/mission/events", String, queue_size=20, latch=False)
-        self.stable_history = []
-        self.last_progress = 0.0
 
     # -- set-up ------------------------------------------------------------------------------------------------
     def connect(self, timeout):
@@ -407,25 +408,10 @@ class Mission:
             return None
         return centre, min(e.num_objects for e in estimates.values())
 
-    def estimate_settled(self, settle_time):
-        """The team agrees and its centroid stayed within 0.25 m for settle_time seconds (a newly found object
-        moves the centroid by more than that, so the search goes on while objects are still being found)."""
-        current = self.team_estimate()
-        now = self.now()
-        if current is None:
-            self.stable_history = []
-            return False
-        centre, _ = current
-        self.stable_history.append((now, centre))
-        anchor = self.stable_history[0][1]
-        if float(np.linalg.norm(centre - anchor)) > 0.25:
-            self.stable_history = [(now, centre)]
-        return now - self.stable_history[0][0] >= settle_time
-
     def search(self):
-        """Automatic circle around the drones' centroid; once objects are seen, the circle is re-centred on the
-        fused centroid (the thesis' manual offsets, automated) and the search goes on until the objects found stop
-        changing for a whole lap; without any detection the circle widens by 1 m per lap up to --search-radius."""
+        """Automatic circle around the drones' recorded centroid, widened by --search-step after every lap in which
+        new objects were found; it ends after a lap that found nothing new (and at least one object is known), or
+        fails when the circle would exceed --search-radius without any object found."""
         from geometry_msgs.msg import Point
 
         from perception_formation.msg import MotionState
@@ -442,44 +428,39 @@ class Mission:
         self.set_flag(SetFlagRequest.FLAG_AUTOMATIC, True)
         self.set_flag(SetFlagRequest.FLAG_MOTION, True)
         speed = 0.222  # [m/s] the virtual point's speed (motion_optimizer search_circle/linear_speed default)
-        centre = None
-        lap_start = self.now()
         while not self.rospy.is_shutdown():
             lap = 2.0 * math.pi * radius / speed
+            before = self.objects_known()
+            print(
+                "[mission] searching on a %.0f m circle (one lap %.0f s), %d objects known" % (radius, lap, before),
+                flush=True,
+            )
+            lap_end = self.now() + lap
+            if not self.wait_until(lambda end=lap_end: self.now() >= end, lap + 5.0, "a lap of the searching circle"):
+                return False
+            after = self.objects_known()
+            if after > 0 and after <= before and self.team_estimate() is not None:
+                print("[mission] a whole lap found nothing new: %d objects" % after, flush=True)
+                return True
             if self.now() > self.args.duration:
                 self.result_reason = "search did not settle within --duration %.0f s" % self.args.duration
                 return False
-            current = self.team_estimate()
-            if current is not None:
-                found, count = current
-                if centre is None or float(np.linalg.norm(found - centre)) > 1.0:
-                    centre = found
-                    self.call_all("set_search_circle", False, radius, True, Point(x=centre[0], y=centre[1]))
-                    print(
-                        "[mission] %d objects found; search circle re-centred on (%.1f, %.1f)"
-                        % (count, centre[0], centre[1]),
-                        flush=True,
-                    )
-                    self.stable_history = []
-                if self.estimate_settled(max(20.0, lap)):
-                    print(
-                        "[mission] estimate settled: %d objects around (%.2f, %.2f)" % (count, found[0], found[1]),
-                        flush=True,
-                    )
+            if radius + self.args.search_step > self.args.search_radius + 1e-6:
+                if after > 0 and self.team_estimate() is not None:
+                    print("[mission] search area covered: %d objects" % after, flush=True)
                     return True
-            elif centre is None and self.now() - lap_start > lap:
-                if radius + 1.0 > self.args.search_radius:
-                    self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
-                    return False
-                radius += 1.0
-                lap_start = self.now()
-                self.call_all("set_search_circle", True, radius, False, Point())
-                print("[mission] nothing found: widening the search circle to %.0f m" % radius, flush=True)
-            if time.time() - self.last_progress > 2.0:
-                self.last_progress = time.time()
-                self.print_progress()
-            time.sleep(0.1)
+                self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
+                return False
+            radius += self.args.search_step
+            self.call_all("set_search_circle", True, radius, False, Point())
         return False
+
+    def objects_known(self):
+        """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""
+        estimates = self.team.estimates()
+        if len(estimates) < len(self.args.uavs):
+            return 0
+        return min(e.num_objects if e.valid else 0 for e in estimates.values())
 
     def form_formation(self):
         from perception_formation.msg import MotionState

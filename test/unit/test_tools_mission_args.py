@@ -1,0 +1,54 @@
+"""The mission runner's command line and the ground truth it announces (the ROS-free parts of tools/mission.py)."""
+
+import os
+
+import pytest
+
+from perception_formation.sim.world import load_world
+from perception_formation.tools.mission import WORLDS_DIR, parse_args, sim_fault_params, world_summary
+
+
+def test_defaults_fly_the_thesis_mission():
+    args = parse_args([])
+    assert args.uavs == ["uav1", "uav2", "uav3"]
+    assert args.world == "grass_plane_color_boxes"
+    assert args.rtf == 1.0
+
+
+def test_any_number_of_drones_and_the_fault_options():
+    args = parse_args(
+        ["--uavs", "a", "b", "c", "d", "e", "--false-positive", "b", "--camera-stop", "c:30", "--drone-fail", "e:45.5"]
+    )
+    assert args.uavs == ["a", "b", "c", "d", "e"]
+    assert sim_fault_params(args) == {
+        "fault/false_positive_uav": "b",
+        "fault/camera_stop_uav": "c",
+        "fault/camera_stop_time": 30.0,
+        "fault/drone_fail_uav": "e",
+        "fault/drone_fail_time": 45.5,
+    }
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--uavs", "a", "a"],
+        ["--rtf", "0"],
+        ["--camera-stop", "uav9:3"],
+        ["--drone-fail", "uav1"],
+        ["--false-positive", "uav7"],
+        ["--search-step", "0"],
+        ["--search-radius", "1", "--initial-search-radius", "2"],
+    ],
+)
+def test_bad_options_are_refused(argv):
+    with pytest.raises(SystemExit):
+        parse_args(argv)
+
+
+def test_world_summary_is_the_centroid_of_the_detectable_objects():
+    world = load_world(os.path.join(WORLDS_DIR, "grass_plane_color_boxes.yaml"))
+    summary = world_summary(world, os.path.join(WORLDS_DIR, "grass_plane_color_boxes.yaml"))
+    assert len(summary["detectable_objects"]) == 10  # dark red (V 191 < 200) is invisible to the red range
+    assert summary["true_centroid"] == pytest.approx([6.0, 5.7])
+    assert summary["safety_area"]["min_z"] == 0.5

@@ -427,7 +427,7 @@ class Mission:
         self.set_flag(SetFlagRequest.FLAG_IGNORE, True)
         self.set_flag(SetFlagRequest.FLAG_AUTOMATIC, True)
         self.set_flag(SetFlagRequest.FLAG_MOTION, True)
-        speed = 0.222  # [m/s] the virtual point's speed (motion_optimizer search_circle/linear_speed default)
+        speed = self.rospy.get_param("/%s/motion_optimizer/search_circle/linear_speed" % self.args.uavs[0], 0.222)
         while not self.rospy.is_shutdown():
             lap = 2.0 * math.pi * radius / speed
             before = self.objects_known()

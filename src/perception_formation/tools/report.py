@@ -505,10 +505,17 @@ def draw_figures(a, out):
         ax.plot(truth[:, 0], truth[:, 1], "k*", ms=10, label="true objects")
     if a.true_centroid is not None:
         ax.plot(a.true_centroid[0], a.true_centroid[1], "kx", ms=12, mew=2, label="true centroid")
+    # The view spans the flight and the objects; the safety area is drawn but does not set the scale.
+    extent = [a.paths[u].p[:, :2] for u in a.uavs if len(a.paths[u].p)] + ([truth[:, :2]] if len(truth) else [])
     if a.safety_area is not None:
         poly = np.vstack([a.safety_area.polygon, a.safety_area.polygon[:1]])
         ax.plot(poly[:, 0], poly[:, 1], "k--", lw=0.8, label="safety area")
-    ax.set_aspect("equal", adjustable="datalim")
+    if extent:
+        pts = np.vstack(extent)
+        centre, half = (pts.max(axis=0) + pts.min(axis=0)) / 2.0, (pts.max(axis=0) - pts.min(axis=0)).max() / 2.0 + 2.0
+        ax.set_xlim(centre[0] - half, centre[0] + half)
+        ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title("Top view (o start, s end, + final slot)")

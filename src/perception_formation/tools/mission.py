@@ -40,7 +40,7 @@ def parse_args(argv):
     parser.add_argument(
         "--search-radius",
         type=float,
-        default=8.0,
+        default=6.0,
         help="largest radius [m] of the searching circle before the search gives up",
     )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)

@@ -14,6 +14,9 @@ import rospy
 
 _REQUIRED = object()
 
+#: the shared world frame of each MRS profile (all drones' origins coincide)
+WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
+
 
 class ParamError(ValueError):
     """A parameter is missing or has a bad value; the message names the full parameter name."""
@@ -80,23 +83,32 @@ class Component:
             raise ParamError("parameter %s is required (searched from %s) but not set" % (key, self.name))
         return default
 
-    def team(self):
-        """(own name, all names) from `uav_name` (private, default: the namespace) and `uav_names` (searched).
+    def load_identity(self):
+        """Load `uav_name` (default: the first component of the namespace) and `mrs_profile`; set uav_name,
+        mrs_profile and world_frame (`<uav>/gps_origin` in the 1.0 profile, `<uav>/world_origin` in 1.5)."""
+        default_uav = self.namespace.strip("/").split("/")[0]
+        self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
+        self.mrs_profile = self.param(
+            "mrs_profile",
+            "1.0",
+            kind=str,
+            check=lambda p: p in WORLD_FRAMES,
+            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
+        )
+        self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[self.mrs_profile])
 
-        Refuses an empty, malformed or duplicated `uav_names`, and an own name that is not in it.
-        """
+    def load_team(self):
+        """`uav_names` (searched upwards), refused when empty, malformed, duplicated or without the own name."""
         names = self.global_param("uav_names")
         if not (isinstance(names, list) and names and all(isinstance(n, str) and n for n in names)):
             raise ParamError("parameter uav_names must be a non-empty list of drone names, got %r" % (names,))
         if len(set(names)) != len(names):
             raise ParamError("parameter uav_names lists a drone twice: %r" % (names,))
-        default_own = self.namespace.strip("/").split("/")[0] if self.namespace.strip("/") else names[0]
-        own = self.param("uav_name", default_own, kind=str)
-        if own not in names:
+        if self.uav_name not in names:
             raise ParamError(
-                "parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), own, names)
+                "parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), self.uav_name, names)
             )
-        return own, list(names)
+        return list(names)
 
     # -- life cycle --------------------------------------------------------------------------------------------
     def initialize(self):

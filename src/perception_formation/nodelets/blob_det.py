@@ -20,9 +20,6 @@ from perception_formation.perception.blob_locator import BlobLocator
 from perception_formation.perception.color_sets import DEFAULT_COLOR_SETS, DEFAULT_COLORS, select_color_set
 from perception_formation.perception.projection import CameraIntrinsics, RGBDCamera, quaternion_to_rotation
 
-#: world frame (suffix after "<uav>/") of each MRS profile
-WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
-
 _LAYOUT = {"rgb8": (np.uint8, 3), "bgr8": (np.uint8, 3), "16UC1": (np.uint16, 1), "32FC1": (np.float32, 1)}
 COLOR_ENCODINGS = ("rgb8", "bgr8")
 DEPTH_ENCODINGS = ("16UC1", "32FC1")
@@ -108,16 +105,7 @@ class BlobDet(Component):
     default_name = "blob_det"
 
     def initialize(self):
-        default_uav = self.namespace.strip("/").split("/")[0]
-        self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        profile = self.param(
-            "mrs_profile",
-            "1.0",
-            kind=str,
-            check=lambda p: p in WORLD_FRAMES,
-            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
-        )
-        self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[profile])
+        self.load_identity()
 
         color_set = self.param("color_set", "ground", kind=str)
         color_sets = self.param("color_sets", DEFAULT_COLOR_SETS, kind=dict)

@@ -56,7 +56,6 @@ from perception_formation.srv import (
     SetSearchCircleResponse,
 )
 
-WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
 ODOMETRY_TOPICS = {"1.0": "odometry/odom_main", "1.5": "estimation_manager/odom_main"}
 FLAG_IDS = {
     SetFlagRequest.FLAG_MOTION: "motion",
@@ -169,30 +168,9 @@ class MotionOptimizer(Component):
         return self.param(key, default, kind=float, check=lambda v: v >= 0, why=why)
 
     def _load_params(self):
-        default_uav = self.namespace.strip("/").split("/")[0]
-        self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        uav_names = self.global_param("uav_names")
-        if (
-            not isinstance(uav_names, list)
-            or not uav_names
-            or not all(isinstance(n, str) and n for n in uav_names)
-            or len(set(uav_names)) != len(uav_names)
-        ):
-            raise ParamError("parameter uav_names must be a list of distinct non-empty names, got %r" % (uav_names,))
-        if self.uav_name not in uav_names:
-            raise ParamError(
-                "parameter %s = %r is not in uav_names %r" % (self.private("uav_name"), self.uav_name, uav_names)
-            )
-        self.uav_names = sorted(uav_names)
-        profile = self.param(
-            "mrs_profile",
-            "1.0",
-            kind=str,
-            check=lambda p: p in WORLD_FRAMES,
-            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
-        )
-        self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[profile])
-        self.odometry_topic = self.relative(ODOMETRY_TOPICS[profile])
+        self.load_identity()
+        self.uav_names = sorted(self.load_team())
+        self.odometry_topic = self.relative(ODOMETRY_TOPICS[self.mrs_profile])
 
         variant = self.param(
             "variant", "irprop_plus", kind=str, check=lambda v: v in VARIANTS, why="one of %s" % ", ".join(VARIANTS)

@@ -19,10 +19,8 @@ from perception_formation.fusion.input_validation import ClockWatch, StampPolicy
 from perception_formation.fusion.network_filter import AVERAGINGS, INFORMATION, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
-from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.nodelets.base import WORLD_FRAMES, Component
 
-#: world frame (suffix after "<uav>/") of each MRS profile
-WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
 _WARN_PERIOD = 5.0
 
 _positive = (lambda v: v > 0, "> 0")
@@ -68,30 +66,9 @@ class SensFuse(Component):
     default_name = "sens_fuse"
 
     def initialize(self):
-        default_uav = self.namespace.strip("/").split("/")[0]
-        self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        profile = self.param(
-            "mrs_profile",
-            "1.0",
-            kind=str,
-            check=lambda p: p in WORLD_FRAMES,
-            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
-        )
-        self.world_suffix = WORLD_FRAMES[profile]
-        self.world_frame = "%s/%s" % (self.uav_name, self.world_suffix)
-        uav_names = self.global_param("uav_names")
-        if not (
-            isinstance(uav_names, list)
-            and uav_names
-            and all(isinstance(n, str) and n for n in uav_names)
-            and len(set(uav_names)) == len(uav_names)
-        ):
-            raise ParamError("parameter uav_names must be a list of distinct non-empty names, got %r" % (uav_names,))
-        if self.uav_name not in uav_names:
-            raise ParamError(
-                "parameter %s = %r is not in uav_names %r" % (self.private("uav_name"), self.uav_name, uav_names)
-            )
-        self.uav_names = list(uav_names)
+        self.load_identity()
+        self.world_suffix = WORLD_FRAMES[self.mrs_profile]
+        self.uav_names = self.load_team()
 
         def number(key, default, rule, unit="", kind=float):
             return self.param(key, default, kind=kind, check=rule[0], why="%s %s" % (unit, rule[1]))

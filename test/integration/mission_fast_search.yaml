@@ -1,4 +1,4 @@
-# The five-drone mission searches at the speed of the thesis' field experiments (search_circle/omega delta 0.0444,
+# The mission tests search at the speed of the thesis' field experiments (search_circle/omega delta 0.0444,
 # i.e. 0.444 m/s), twice the released default, to keep the test's simulated time short.
 motion_optimizer:
   search_circle:

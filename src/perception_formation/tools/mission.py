@@ -45,6 +45,13 @@ def parse_args(argv):
     )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
     parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")
+    parser.add_argument(
+        "--search-speed",
+        type=float,
+        default=0.444,
+        help="[m/s] of the searching circle's virtual point when the mission starts the system "
+        "(0.444: the thesis' field experiments; the optimiser's own default is 0.222)",
+    )
     parser.add_argument("--hold", type=float, default=20.0, help="time [s] the formation is held before landing")
     parser.add_argument("--formation-timeout", type=float, default=60.0)
     parser.add_argument("--slot-tolerance", type=float, default=0.5, help="[m] a drone within this holds its slot")
@@ -58,6 +65,8 @@ def parse_args(argv):
     args = parser.parse_args(argv)
     if len(set(args.uavs)) != len(args.uavs) or not args.uavs:
         parser.error("--uavs must list distinct drone names")
+    if not args.search_speed > 0:
+        parser.error("--search-speed must be > 0")
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
     if not (args.rtf > 0 and math.isfinite(args.rtf)):
@@ -115,6 +124,9 @@ class SystemLauncher:
         sim_config = os.path.join(self.out_dir, "sim_faults.yaml")
         with open(sim_config, "w") as handle:
             json.dump(sim_fault_params(self.args), handle)  # JSON is YAML
+        team_config = os.path.join(self.out_dir, "team_config.yaml")
+        with open(team_config, "w") as handle:
+            json.dump({"motion_optimizer": {"search_circle": {"linear_speed": self.args.search_speed}}}, handle)
         cmd = [
             "roslaunch",
             "-p",
@@ -128,6 +140,7 @@ class SystemLauncher:
             "seed:=%d" % self.args.seed,
             "mrs_profile:=%s" % self.args.mrs_profile,
             "sim_config:=%s" % sim_config,
+            "custom_config:=%s" % team_config,
         ]
         self.log = open(os.path.join(self.out_dir, "launch.log"), "w")
         print("[mission] starting: %s (log: %s)" % (" ".join(cmd), self.log.name), flush=True)
@@ -439,16 +452,22 @@ class Mission:
             if not self.wait_until(lambda end=lap_end: self.now() >= end, lap + 5.0, "a lap of the searching circle"):
                 return False
             after = self.objects_known()
-            if after > 0 and after <= before and self.team_estimate() is not None:
-                print("[mission] a whole lap found nothing new: %d objects" % after, flush=True)
+            last_lap = radius + self.args.search_step > self.args.search_radius + 1e-6
+            if after > 0 and (after <= before or last_lap):
+                # the drones' estimates agree again within a few seconds of a new object being merged
+                if not self.wait_until(lambda: self.team_estimate() is not None, 15.0, "the drones to agree"):
+                    self.result_reason = "the drones' estimates of %d objects do not agree" % after
+                    return False
+                print(
+                    "[mission] %s: %d objects"
+                    % ("search area covered" if after > before else "a whole lap found nothing new", after),
+                    flush=True,
+                )
                 return True
             if self.now() > self.args.duration:
                 self.result_reason = "search did not settle within --duration %.0f s" % self.args.duration
                 return False
-            if radius + self.args.search_step > self.args.search_radius + 1e-6:
-                if after > 0 and self.team_estimate() is not None:
-                    print("[mission] search area covered: %d objects" % after, flush=True)
-                    return True
+            if last_lap:
                 self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
                 return False
             radius += self.args.search_step

@@ -463,7 +463,7 @@ class Mission:
                     % ("search area covered" if after > before else "a whole lap found nothing new", after),
                     flush=True,
                 )
-                return True
+                return self.search_around_centroid(speed)
             if self.now() > self.args.duration:
                 self.result_reason = "search did not settle within --duration %.0f s" % self.args.duration
                 return False
@@ -473,6 +473,31 @@ class Mission:
             radius += self.args.search_step
             self.call_all("set_search_circle", True, radius, False, Point())
         return False
+
+    def search_around_centroid(self, speed, max_laps=3):
+        """Laps of the initial radius around the fused centroid (the thesis' manual centre offsets, automated),
+        repeated while they find new objects: what lies beyond the searched area but near the group is found."""
+        from geometry_msgs.msg import Point
+
+        radius = self.args.initial_search_radius
+        for _ in range(max_laps):
+            centre, before = self.team_estimate()
+            self.call_all("set_search_circle", True, radius, True, Point(x=centre[0], y=centre[1]))
+            lap = 2.0 * math.pi * radius / speed
+            print(
+                "[mission] a lap around the fused centroid (%.1f, %.1f), %d objects known"
+                % (centre[0], centre[1], before),
+                flush=True,
+            )
+            lap_end = self.now() + lap
+            if not self.wait_until(lambda end=lap_end: self.now() >= end, lap + 5.0, "a lap around the centroid"):
+                return False
+            if not self.wait_until(lambda: self.team_estimate() is not None, 15.0, "the drones to agree"):
+                self.result_reason = "the drones' estimates do not agree after the search"
+                return False
+            if self.objects_known() <= before:
+                return True
+        return True
 
     def objects_known(self):
         """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""

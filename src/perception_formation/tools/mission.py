@@ -411,9 +411,10 @@ class Mission:
         )
 
     def team_estimate(self):
-        """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree."""
+        """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree. An ageing
+        estimate counts: the objects are static, and nobody seeing one at the moment does not make it wrong."""
         estimates = self.team.estimates()
-        if len(estimates) < len(self.args.uavs) or not all(e.valid and not e.ageing for e in estimates.values()):
+        if len(estimates) < len(self.args.uavs) or not all(e.valid for e in estimates.values()):
             return None
         points = np.array([[e.position.x, e.position.y] for e in estimates.values()])
         centre = points.mean(axis=0)

@@ -146,6 +146,23 @@ class SystemLauncher:
         print("[mission] starting: %s (log: %s)" % (" ".join(cmd), self.log.name), flush=True)
         self.process = subprocess.Popen(cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
 
+    def wait_for_sim_time(self, timeout):
+        """Block until the master runs and /use_sim_time is set: rospy reads it once, in init_node."""
+        import rosgraph
+
+        master = rosgraph.Master("/mission_wait")
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if not self.alive():
+                raise RuntimeError("simulation.launch exited, see %s" % self.log.name)
+            try:
+                if master.getParam("/use_sim_time"):
+                    return
+            except Exception:  # master not up yet, or the parameter not set yet
+                pass
+            time.sleep(0.2)
+        raise RuntimeError("no ROS master with /use_sim_time within %.0f s, see %s" % (timeout, self.log.name))
+
     def alive(self):
         return self.process is not None and self.process.poll() is None
 
@@ -598,6 +615,7 @@ def main(argv=None):
     try:
         if launcher:
             launcher.start()
+            launcher.wait_for_sim_time(timeout=60.0)
         import rospy
 
         rospy.init_node("mission", anonymous=False, disable_signals=True)

@@ -46,6 +46,9 @@ def parse_args(argv):
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
     parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")
     parser.add_argument(
+        "--centroid-lap-radius", type=float, default=4.0, help="[m] radius of the final laps around the fused centroid"
+    )
+    parser.add_argument(
         "--search-speed",
         type=float,
         default=0.444,
@@ -67,6 +70,8 @@ def parse_args(argv):
         parser.error("--uavs must list distinct drone names")
     if not args.search_speed > 0:
         parser.error("--search-speed must be > 0")
+    if not args.centroid_lap_radius >= 1.0:
+        parser.error("--centroid-lap-radius must be >= 1")
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
     if not (args.rtf > 0 and math.isfinite(args.rtf)):
@@ -493,11 +498,13 @@ class Mission:
         return False
 
     def search_around_centroid(self, speed, max_laps=3):
-        """Laps of the initial radius around the fused centroid (the thesis' manual centre offsets, automated),
+        """Laps of --centroid-lap-radius around the fused centroid (the thesis' manual centre offsets, automated),
         repeated while they find new objects: what lies beyond the searched area but near the group is found."""
         from geometry_msgs.msg import Point
 
-        radius = self.args.initial_search_radius
+        # In searching mode the slots keep their world directions, so each drone traces a circle of this radius
+        # around centroid + formation radius * slot direction: with 4 m it sweeps 0-8 m from the centroid.
+        radius = self.args.centroid_lap_radius
         for _ in range(max_laps):
             centre, before = self.team_estimate()
             self.call_all("set_search_circle", True, radius, True, Point(x=centre[0], y=centre[1]))

@@ -12,7 +12,7 @@ estimate with the prior's error (1 m per axis, the memory of an object nobody se
 import numpy as np
 
 from perception_formation.control.cost import CostWeights
-from perception_formation.control.formation_controller import FormationController, Goal, Neighbour
+from perception_formation.control.formation_controller import FormationController, FormationTarget, Neighbour
 from perception_formation.control.motion_modes import FORM_FORMATION
 from perception_formation.control.observation import ObservationModel
 from perception_formation.control.optimizer import FormationOptimizer
@@ -48,7 +48,7 @@ def _fly(observation_weight, sensor, radius):
         ctrl.modes.set_mode(FORM_FORMATION)
         controllers[name] = ctrl
     pos = {n: np.array(START[n]) for n in UAVS}
-    goal = Goal(CENTROID, radius)
+    goal = FormationTarget(CENTROID, radius)
     for _ in range(TICKS):
         new = {}
         for name, ctrl in controllers.items():

@@ -7,7 +7,8 @@ import yaml
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 NODELETS = os.path.join(ROOT, "src", "perception_formation", "nodelets")
-COMPONENT_FILES = {"blob_det": "blob_det.py", "sens_fuse": "sens_fuse.py", "motion_optimizer": "motion_optimizer.py"}
+#: the module that holds each component's parameter table
+COMPONENT_FILES = {"motion_optimizer": "motion_optimizer_params.py"}
 #: subtrees that are one dict-valued parameter, not a tree of parameters
 DICT_PARAMETERS = {"colors", "color_sets", "camera", "wind"}
 

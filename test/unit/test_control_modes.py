@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from perception_formation.control import motion_modes as mm
-from perception_formation.control.formation_controller import FormationController, Goal, Neighbour
+from perception_formation.control.formation_controller import FormationController, FormationTarget, Neighbour
 from perception_formation.control.optimizer import FormationOptimizer
 from perception_formation.control.safety_filter import SafetyFilter
 from perception_formation.control.search_circle import SearchCircle, circular_mean, wrap_phase
@@ -127,7 +127,7 @@ def make_controller(name="uav1", **kwargs):
 def test_form_formation_goes_to_own_slot_on_the_goal_circle():
     ctrl = make_controller()
     ctrl.modes.set_mode(mm.FORM_FORMATION)
-    goal = Goal((10.0, 0.0, 0.0), 4.0)
+    goal = FormationTarget((10.0, 0.0, 0.0), 4.0)
     res = ctrl.tick((14.0, 0.5, 5.0), [Neighbour("uav2", (8.0, 4.0)), Neighbour("uav3", (8.0, -4.0))], goal, [], 0.2)
     assert res.slot_index == 0
     np.testing.assert_allclose(res.slot_position, (14.0, 0.0))
@@ -176,7 +176,7 @@ def test_every_drone_gets_a_distinct_slot_in_closed_loop_and_keeps_the_safety_di
     for c in ctrls.values():
         c.modes.set_mode(mm.FORM_FORMATION)
     pos = {"uav1": np.array([0.0, 0.0]), "uav2": np.array([2.0, 0.0]), "uav3": np.array([4.0, 0.0])}
-    goal = Goal((10.0, 5.0, 0.0), 4.0)
+    goal = FormationTarget((10.0, 5.0, 0.0), 4.0)
     min_dist = math.inf
     for _ in range(150):
         results = {}
@@ -195,7 +195,7 @@ def test_every_drone_gets_a_distinct_slot_in_closed_loop_and_keeps_the_safety_di
 def test_face_centroid_heading_points_at_the_formation_centre():
     ctrl = make_controller(heading_mode="face_centroid")
     ctrl.modes.set_mode(mm.FORM_FORMATION)
-    res = ctrl.tick((10.0, 4.0, 5.0), [], Goal((10.0, 0.0, 0.0), 4.0), [], 0.2)
+    res = ctrl.tick((10.0, 4.0, 5.0), [], FormationTarget((10.0, 0.0, 0.0), 4.0), [], 0.2)
     assert res.heading == pytest.approx(-math.pi / 2)
     fixed = make_controller(heading=0.5)
     assert fixed.tick((0.0, 0.0, 5.0), [], None, [], 0.2).heading == 0.5

@@ -33,8 +33,8 @@ class Neighbour:
         self.age = float(age)
 
 
-class Goal:
-    """The SensFuse goal: formation centre (x, y, z) and radius."""
+class FormationTarget:
+    """What the formation forms around (the SensFuse goal as received): its centre (x, y, z) and radius."""
 
     def __init__(self, centroid, formation_radius):
         self.centroid = np.asarray(centroid, dtype=float).reshape(3)
@@ -129,9 +129,9 @@ class FormationController:
     def tick(self, own, neighbours, goal, detections, dt, objects=()):
         """One control tick.
 
-        own: (x, y, z) own position; neighbours: fresh Neighbour list (absent drones simply missing); goal: Goal or
-        None; detections: (K x 3) fresh own detections in the world frame; dt: seconds since the last tick;
-        objects: (M x 3) object positions for the observation term (the goal centroid when empty).
+        own: (x, y, z) own position; neighbours: fresh Neighbour list (absent drones simply missing); goal:
+        FormationTarget or None; detections: (K x 3) fresh own detections in the world frame; dt: seconds since the
+        last tick; objects: (M x 3) object positions for the observation term (the goal centroid when empty).
         """
         own = np.asarray(own, dtype=float).reshape(3)
         own_xy = own[:2]

@@ -78,7 +78,10 @@ class FusionConfig:
         self.radius_scale = radius_scale
 
 
-class Goal:
+class FusedGoal:
+    """What the fused estimate tells the formation: valid, centroid (3,) and its 3x3 covariance, formation radius,
+    number of objects behind it."""
+
     __slots__ = ("valid", "centroid", "covariance", "radius", "num_objects")
 
     def __init__(self, valid, centroid, covariance, radius, num_objects):
@@ -219,9 +222,9 @@ class CentroidFusion:
         f = self.filter
         if self.config.mode == CENTROID_MEMORY:
             if len(self.memory) == 0:
-                return Goal(False, None, None, self.radius(0.0), 0)
+                return FusedGoal(False, None, None, self.radius(0.0), 0)
             spread = max(self.spreads) if self.spreads else 0.0
-            return Goal(True, self.memory.mean(), self.memory.covariance(), self.radius(spread), f.num_objects)
+            return FusedGoal(True, self.memory.mean(), self.memory.covariance(), self.radius(spread), f.num_objects)
         if not f.valid:
-            return Goal(False, None, None, self.radius(0.0), 0)
-        return Goal(True, f.kf.x[:3].copy(), f.kf.P[:3, :3].copy(), self.radius(f.spread), f.num_objects)
+            return FusedGoal(False, None, None, self.radius(0.0), 0)
+        return FusedGoal(True, f.kf.x[:3].copy(), f.kf.P[:3, :3].copy(), self.radius(f.spread), f.num_objects)

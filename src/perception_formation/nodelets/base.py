@@ -6,24 +6,23 @@ component's own name (e.g. /uav1/blob_det), so topics and parameters are identic
 alone (`rosrun perception_formation blob_det`) or inside the manager.
 """
 
-import math
 import sys
 import threading
 
 import rospy
 
-_REQUIRED = object()
+from perception_formation import mrs_profile
+from perception_formation.params import REQUIRED, Param, ParamError, Rule, load, non_empty, one_of
 
-#: the shared world frame of each MRS profile (all drones' origins coincide)
-WORLD_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
+__all__ = ["Component", "ParamError", "run_standalone"]
 
 
-class ParamError(ValueError):
-    """A parameter is missing or has a bad value; the message names the full parameter name."""
+def _lookup(full):
+    return (True, rospy.get_param(full)) if rospy.has_param(full) else (False, None)
 
 
 class Component:
-    """Base class of BlobDet, SensFuse, MotionOptimizer and StubSim."""
+    """Base class of BlobDet, SensFuse, MotionOptimizer, ModeCommander and StubSim."""
 
     #: default node name when run standalone
     default_name = "component"
@@ -46,56 +45,40 @@ class Component:
         return rospy.names.ns_join(self.namespace, name)
 
     # -- parameters --------------------------------------------------------------------------------------------
-    def param(self, key, default=_REQUIRED, kind=None, check=None, why=""):
-        """Load private parameter `key`; raise ParamError naming it when missing, of the wrong kind or refused.
+    def params(self, table):
+        """{name: value} of every row of a params table, loaded from the private namespace and checked."""
+        return load(table, _lookup, self.private)
 
-        `kind` is a type or tuple of types (int is accepted for float); `check` a predicate on the value; `why`
-        describes the admissible values for the error message.
-        """
-        full = self.private(key)
-        if rospy.has_param(full):
-            value = rospy.get_param(full)
-        elif default is _REQUIRED:
-            raise ParamError("parameter %s is required but not set" % full)
-        else:
-            value = default
-        if kind is not None:
-            kinds = kind if isinstance(kind, tuple) else (kind,)
-            if float in kinds and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            if isinstance(value, bool) and bool not in kinds:
-                raise ParamError("parameter %s must be %s, got %r" % (full, _kind_names(kinds), value))
-            if not isinstance(value, kinds):
-                raise ParamError("parameter %s must be %s, got %r" % (full, _kind_names(kinds), value))
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ParamError("parameter %s must be finite, got %r" % (full, value))
-        if check is not None and not check(value):
-            raise ParamError("parameter %s = %r is refused%s" % (full, value, (": " + why) if why else ""))
-        return value
+    def param(self, key, default=REQUIRED, kind=None, check=None, why=""):
+        """One private parameter (see params.checked); `check` a predicate on the value, `why` its description."""
+        rule = Rule(lambda v, _: check(v), why) if check is not None else None
+        return self.params([Param(key, kind, default, rule)])[key]
 
-    def global_param(self, key, default=_REQUIRED):
+    def global_param(self, key, default=REQUIRED):
         """A parameter searched upwards from the component's namespace (e.g. uav_names, shared by all nodes)."""
         found = rospy.search_param(key) if not key.startswith("/") else key
         for candidate in (self.private(key), found):
             if candidate and rospy.has_param(candidate):
                 return rospy.get_param(candidate)
-        if default is _REQUIRED:
+        if default is REQUIRED:
             raise ParamError("parameter %s is required (searched from %s) but not set" % (key, self.name))
         return default
 
     def load_identity(self):
         """Load `uav_name` (default: the first component of the namespace) and `mrs_profile`; set uav_name,
         mrs_profile and world_frame (`<uav>/gps_origin` in the 1.0 profile, `<uav>/world_origin` in 1.5)."""
-        default_uav = self.namespace.strip("/").split("/")[0]
-        self.uav_name = self.param("uav_name", default_uav, kind=str, check=bool, why="a non-empty drone name")
-        self.mrs_profile = self.param(
-            "mrs_profile",
-            "1.0",
-            kind=str,
-            check=lambda p: p in WORLD_FRAMES,
-            why="one of %s" % ", ".join(sorted(WORLD_FRAMES)),
+        identity = self.params(
+            (
+                Param("uav_name", str, self.namespace.strip("/").split("/")[0], non_empty("a non-empty drone name")),
+                Param("mrs_profile", str, mrs_profile.DEFAULT, one_of(mrs_profile.NAMES)),
+            )
         )
-        self.world_frame = "%s/%s" % (self.uav_name, WORLD_FRAMES[self.mrs_profile])
+        self.uav_name, self.mrs_profile = identity["uav_name"], identity["mrs_profile"]
+        self.world_frame = mrs_profile.world_frame(self.uav_name, self.mrs_profile)
+
+    def is_world_frame(self, frame_id):
+        """True when a message's frame_id is the shared world frame (see mrs_profile.is_world_frame)."""
+        return mrs_profile.is_world_frame(frame_id, self.mrs_profile)
 
     def load_team(self):
         """`uav_names` (searched upwards), refused when empty, malformed, duplicated or without the own name."""
@@ -117,10 +100,6 @@ class Component:
 
     def shutdown(self):
         """Stop timers and unregister; called on node shutdown."""
-
-
-def _kind_names(kinds):
-    return " or ".join(k.__name__ for k in kinds)
 
 
 def run_standalone(component_class, argv=None):

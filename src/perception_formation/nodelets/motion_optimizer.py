@@ -1,74 +1,39 @@
 """MotionOptimizer: the per-drone formation controller, glue around control.formation_controller.
 
-Inputs: own odometry, the SensFuse goal, own detections (for ignore off and the observation term), every other
-drone's claim (its position, slot and searching phase; a neighbour without a fresh claim is absent). Every control
-tick it runs FormationController.tick, publishes its own claim, and, while motion is on, sends the filtered
-reference to the MRS control manager. The service call runs in a worker thread: the timer never waits for it;
-a failed call is logged and the next tick's reference is sent instead; a call hanging longer than
-`reference_timeout` is logged and its connection closed. Commands come as explicit services (SetMode, SetFlag,
+Inputs: own odometry, the SensFuse goal and the confirmed objects of its fused map (sens_fuse/estimate, for the
+observation term), own detections (for ignore off), every other drone's claim (its position, slot and searching
+phase; a neighbour without a fresh claim is absent). Every control tick it runs FormationController.tick,
+publishes its own claim, and, while motion is on, sends the filtered reference to the MRS control manager through
+the ReferenceSender (the timer never waits for the call). Commands come as explicit services (SetMode, SetFlag,
 SetSearchCircle, GetState) and as the original's std_srvs/Trigger toggles, which answer with the resulting state.
+Parameters: the table in motion_optimizer_params.
 
 `motion_optimizer/cost` is a std_msgs/Float64MultiArray: data = [total, smoothness, attraction, goal_dip,
 neighbours, observation], the labels in layout.dim[0].label (comma separated), for plotting.
-
-`motion_optimizer/markers` (visualization_msgs/MarkerArray, world frame, published each control tick only while
-subscribed) shows the claimed slot (sphere), the current goal point (cube) and an arrow from the drone to the last
-reference sent, in the drone's colour, namespaces `slot`, `goal`, `reference`, marker id = the drone's index.
+`motion_optimizer/markers` (published each control tick only while subscribed): markers.formation_markers.
 """
 
 import math
-import threading
-import time
 
 import numpy as np
 import rospy
 from geometry_msgs.msg import Point
 from mrs_msgs.msg import ReferenceStamped
-from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvRequest
+from mrs_msgs.srv import ReferenceStampedSrvRequest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
-from std_srvs.srv import Trigger, TriggerResponse
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
-from perception_formation.control import motion_modes
-from perception_formation.control.cost import TERM_NAMES, CostWeights
-from perception_formation.control.formation import ASSIGNMENTS
-from perception_formation.control.formation_controller import HEADING_MODES, FormationController, Goal, Neighbour
-from perception_formation.control.irprop import IRpropPlus
-from perception_formation.control.observation import MEASURES, ObservationModel
-from perception_formation.control.optimizer import VARIANTS, FormationOptimizer
-from perception_formation.control.safety_filter import SafetyFilter
-from perception_formation.control.search_circle import SearchCircle
-from perception_formation.msg import DetectionArray, FormationClaim, FormationGoal, MotionState
+from perception_formation import mrs_profile
+from perception_formation.control.cost import TERM_NAMES
+from perception_formation.control.formation_controller import FormationTarget, Neighbour
+from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, FormationGoal, MotionState
 from perception_formation.nodelets import markers as mk
-from perception_formation.nodelets.base import Component, ParamError
-from perception_formation.perception.sensor_model import RGBDSensorModel
-from perception_formation.safety_area import SafetyArea
-from perception_formation.srv import (
-    GetState,
-    GetStateResponse,
-    SetFlag,
-    SetFlagRequest,
-    SetFlagResponse,
-    SetMode,
-    SetModeResponse,
-    SetSearchCircle,
-    SetSearchCircleResponse,
-)
+from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.motion_commands import MotionCommands
+from perception_formation.nodelets.motion_optimizer_params import PARAMS, build_controller
+from perception_formation.nodelets.reference_sender import ReferenceSender
 
-ODOMETRY_TOPICS = {"1.0": "odometry/odom_main", "1.5": "estimation_manager/odom_main"}
-FLAG_IDS = {
-    SetFlagRequest.FLAG_MOTION: "motion",
-    SetFlagRequest.FLAG_IGNORE: "ignore",
-    SetFlagRequest.FLAG_RECORD: "record",
-    SetFlagRequest.FLAG_AUTOMATIC: "automatic",
-}
-#: detections closer than this [m] are taken for the same object in the observation term's object memory
-OBJECT_MERGE_DISTANCE = 0.5
-#: Marker sizes [m]: slot sphere diameter, goal cube edge, reference arrow (shaft diameter, head diameter, head length).
-SLOT_SIZE = 1.0
-GOAL_SIZE = 0.3
-ARROW_SIZE = (0.1, 0.25, 0.3)
 _WARN = 5.0
 _NAN = float("nan")
 
@@ -81,248 +46,41 @@ def _point(xyz):
     return Point(*(float(v) for v in xyz)) if xyz is not None else Point(_NAN, _NAN, _NAN)
 
 
-class _ReferenceSender:
-    """Sends the newest reference from a worker thread through a persistent ServiceProxy."""
-
-    def __init__(self, service_name, timeout, log_name):
-        self.service_name = service_name
-        self.timeout = timeout
-        self.log_name = log_name
-        self.accepted = False
-        self._pending = None
-        self._proxy = None
-        self._busy_since = None
-        self._stop = False
-        self._cond = threading.Condition()
-        self._thread = threading.Thread(target=self._run, name="reference_sender", daemon=True)
-        self._thread.start()
-
-    def submit(self, request):
-        """Queue `request`, replacing one not yet sent; never blocks."""
-        with self._cond:
-            self._pending = request
-            self._cond.notify()
-
-    def watchdog(self):
-        """Called by the timer: close the connection of a call hanging longer than the timeout."""
-        with self._cond:
-            busy, proxy = self._busy_since, self._proxy
-        if busy is not None and time.monotonic() - busy > self.timeout:
-            rospy.logwarn_throttle(
-                _WARN,
-                "[%s] %s did not answer within %.2f s; closing the connection"
-                % (self.log_name, self.service_name, self.timeout),
-            )
-            if proxy is not None:
-                proxy.close()
-
-    def stop(self):
-        with self._cond:
-            self._stop = True
-            self._cond.notify()
-        if self._proxy is not None:
-            self._proxy.close()
-
-    def _run(self):
-        while True:
-            with self._cond:
-                while self._pending is None and not self._stop:
-                    self._cond.wait()
-                if self._stop:
-                    return
-                request, self._pending = self._pending, None
-                if self._proxy is None:
-                    self._proxy = rospy.ServiceProxy(self.service_name, ReferenceStampedSrv, persistent=True)
-                proxy = self._proxy
-                self._busy_since = time.monotonic()
-            try:
-                response = proxy(request)
-                self.accepted = bool(response.success)
-                if not response.success:
-                    rospy.logwarn_throttle(
-                        _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
-                    )
-            except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
-                self.accepted = False
-                rospy.logwarn_throttle(
-                    _WARN, "[%s] calling %s failed (retrying next tick): %s" % (self.log_name, self.service_name, err)
-                )
-                proxy.close()
-                with self._cond:
-                    self._proxy = None
-            finally:
-                with self._cond:
-                    self._busy_since = None
+def _with_reference(msg, position, heading):
+    """`msg` (ReferenceStamped or its service request) carrying the reference."""
+    msg.reference.position = _point(position)
+    msg.reference.heading = heading
+    return msg
 
 
-class MotionOptimizer(Component):
+class MotionOptimizer(MotionCommands, Component):
     """Per-drone formation controller: claims, state, cost and the reference to the MRS control manager."""
 
     default_name = "motion_optimizer"
 
     # -- parameters ----------------------------------------------------------------------------------------------
-    def _positive(self, key, default, why="> 0"):
-        return self.param(key, default, kind=float, check=lambda v: v > 0, why=why)
-
-    def _nonnegative(self, key, default, why=">= 0"):
-        return self.param(key, default, kind=float, check=lambda v: v >= 0, why=why)
-
     def _load_params(self):
         self.load_identity()
         self.uav_names = sorted(self.load_team())
-        self.odometry_topic = self.relative(ODOMETRY_TOPICS[self.mrs_profile])
-
-        variant = self.param(
-            "variant", "irprop_plus", kind=str, check=lambda v: v in VARIANTS, why="one of %s" % ", ".join(VARIANTS)
-        )
-        self.control_rate = self.param(
-            "rate/control", 5.0, kind=float, check=lambda r: 0 < r <= 100, why="[Hz] in (0, 100]"
-        )
-        self.state_rate = self.param(
-            "rate/state", 1.0, kind=float, check=lambda r: 0 < r <= 100, why="[Hz] in (0, 100]"
-        )
-        height = self._positive("formation_height", 5.0, "[m] > 0")
-        heading_mode = self.param(
-            "heading_mode",
-            "fixed",
-            kind=str,
-            check=lambda m: m in HEADING_MODES,
-            why="one of %s" % ", ".join(HEADING_MODES),
-        )
-        heading = self.param("heading", 0.0, kind=float)
-        self.reference_output = self.param(
-            "reference_output", "service", kind=str, check=lambda o: o in ("service", "topic"), why="service or topic"
-        )
-        self.reference_timeout = self._positive("reference_timeout", 0.5, "[s] > 0")
-        self.claim_timeout = self._positive("claim_timeout", 2.0, "[s] > 0")
-        self.goal_timeout = self._positive("goal_timeout", 3.0, "[s] > 0")
-        self.odometry_timeout = self._positive("odometry_timeout", 1.0, "[s] > 0")
-        self.detections_timeout = self._positive("detections_timeout", 1.0, "[s] > 0")
-
-        iterations = self.param("optimisation/steps", 25, kind=int, check=lambda n: n > 0, why="iterations > 0")
-        rprop = dict(
-            eta_plus=self.param("optimisation/eta_plus", 1.2, kind=float),
-            eta_minus=self.param("optimisation/eta_minus", 0.5, kind=float),
-            delta_max=self.param("optimisation/delta_max", 1.0, kind=float),
-            delta_min=self.param("optimisation/delta_min", 0.005, kind=float),
-            delta0=self.param("optimisation/delta0", 0.5, kind=float),
-        )
-        try:
-            IRpropPlus(2, **rprop)
-        except ValueError as err:
-            raise ParamError("parameters %s/* are refused: %s" % (self.private("optimisation"), err))
-        weights = dict(
-            smoothness=self._nonnegative("cost/smoothness_weight", 8.0),
-            attraction=self._nonnegative("cost/attraction_weight", 1.0),
-            goal_depth=self._nonnegative("cost/goal_depth", 5.0),
-            goal_width=self._positive("cost/goal_width", 25.0, "[m^2] > 0"),
-            obstacle_weight=self._nonnegative("cost/obstacle_weight", 25.0),
-            obstacle_width=self._positive("cost/obstacle_width", 4.0, "[m^2] > 0"),
-            observation=self._nonnegative("observation/weight", 0.0, ">= 0 (0 = observation term off)"),
-        )
-        optimizer = FormationOptimizer(variant=variant, iterations=iterations, weights=CostWeights(**weights), **rprop)
-
-        observation_model = None
-        measure = self.param(
-            "observation/measure",
-            "logdet",
-            kind=str,
-            check=lambda m: m in MEASURES,
-            why="one of %s" % ", ".join(MEASURES),
-        )
-        prior_sigma = self._positive("observation/prior_sigma", 1.0, "[m] > 0")
-        softness = self._nonnegative("observation/softness_px", 20.0, "[px] >= 0")
-        self.object_memory = self._positive("observation/object_memory", 10.0, "[s] > 0")
-        width = self.param("observation/camera/width", 640, kind=int, check=lambda v: v > 0, why="[px] > 0")
-        img_height = self.param("observation/camera/height", 480, kind=int, check=lambda v: v > 0, why="[px] > 0")
-        default = RGBDSensorModel.realsense_d435(width, img_height)
-        try:
-            sensor = RGBDSensorModel(
-                self._positive("observation/camera/fx", default.fx, "[px] > 0"),
-                self._positive("observation/camera/fy", default.fy, "[px] > 0"),
-                self.param("observation/camera/cx", default.cx, kind=float),
-                self.param("observation/camera/cy", default.cy, kind=float),
-                width,
-                img_height,
-                pixel_sigma=self._positive("observation/camera/pixel_sigma", 1.0, "[px] > 0"),
-                depth_sigma0=self._nonnegative("observation/camera/depth_sigma0", 0.005, "[m] >= 0"),
-                depth_sigma_k=self._nonnegative("observation/camera/depth_sigma_k", 0.002, "[1/m] >= 0"),
-            )
-        except ValueError as err:
-            raise ParamError("parameters %s/* are refused: %s" % (self.private("observation/camera"), err))
-        if weights["observation"] > 0:
-            observation_model = ObservationModel(sensor, height, heading, measure, prior_sigma, softness)
-
-        assignment = self.param(
-            "formation/assignment",
-            "hungarian",
-            kind=str,
-            check=lambda a: a in ASSIGNMENTS,
-            why="one of %s" % ", ".join(ASSIGNMENTS),
-        )
-        angle_offset = self.param("formation/angle_offset", 0.0, kind=float)
-        search_formation_radius = self._positive("search_circle/formation_radius", 4.0, "[m] > 0")
-        min_radius = self._positive("search_circle/min_radius", 1.0, "[m] > 0")
-        max_radius = self.param(
-            "search_circle/max_radius", 20.0, kind=float, check=lambda r: r >= min_radius, why="[m] >= min_radius"
-        )
-        radius = self.param(
-            "search_circle/radius",
-            2.0,
-            kind=float,
-            check=lambda r: min_radius <= r <= max_radius,
-            why="[m] in [min_radius, max_radius]",
-        )
-        center = self.param(
-            "search_circle/center",
-            [0.0, 0.0],
-            kind=list,
-            check=lambda c: len(c) == 2 and all(isinstance(v, (int, float)) and _finite(v) for v in c),
-            why="[x, y] in metres",
-        )
-        speed = self._nonnegative("search_circle/linear_speed", 0.222, "[m/s] >= 0")
-        modes = motion_modes.MotionModes(radius, min_radius, max_radius, center)
-
-        polygon = self.param(
-            "safety_area/polygon", [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]], kind=list
-        )
-        min_z = self.param("safety_area/min_z", 0.5, kind=float)
-        max_z = self.param("safety_area/max_z", 20.0, kind=float)
-        try:
-            area = SafetyArea(polygon, min_z, max_z)
-        except (ValueError, TypeError) as err:
-            raise ParamError("parameters %s/* are refused: %s" % (self.private("safety_area"), err))
-        if not area.min_z <= height <= area.max_z:
-            raise ParamError(
-                "parameter %s = %r is outside the safety area's height band [%r, %r]"
-                % (self.private("formation_height"), height, area.min_z, area.max_z)
-            )
-        safety = SafetyFilter(
-            area, self._nonnegative("safety_distance", 1.5, "[m] >= 0"), self._positive("max_step", 3.0, "[m] > 0")
-        )
-        self.controller = FormationController(
-            self.uav_name,
-            self.uav_names,
-            optimizer,
-            safety,
-            modes=modes,
-            search_circle=SearchCircle(speed),
-            assignment=assignment,
-            angle_offset=angle_offset,
-            search_formation_radius=search_formation_radius,
-            formation_height=height,
-            heading_mode=heading_mode,
-            heading=heading,
-            observation_model=observation_model,
-        )
+        self.odometry_topic = self.relative(mrs_profile.profile(self.mrs_profile).odometry_topic)
+        values = self.params(PARAMS)
+        self.control_rate = values["rate/control"]
+        self.state_rate = values["rate/state"]
+        self.reference_output = values["reference_output"]
+        self.reference_timeout = values["reference_timeout"]
+        self.claim_timeout = values["claim_timeout"]
+        self.goal_timeout = values["goal_timeout"]
+        self.odometry_timeout = values["odometry_timeout"]
+        self.detections_timeout = values["detections_timeout"]
+        self.controller = build_controller(values, self.uav_name, self.uav_names, self.private)
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def initialize(self):
         self._load_params()
         self.odometry = None  # (x, y, z), receive time
-        self.goal = None  # Goal, receive time
+        self.goal = None  # FormationTarget, receive time, stamp
         self.detections = None  # (K x 3), receive time
-        self.objects = []  # [(position, receive time)] memory for the observation term
+        self.objects = None  # (M x 3) confirmed objects of the own SensFuse's fused map, receive time
         self.claims = {}  # name -> (FormationClaim, receive time)
         self.last_tick = None
         self.last_result = None
@@ -338,7 +96,7 @@ class MotionOptimizer(Component):
         self.sender = None
         self.pub_reference = None
         if self.reference_output == "service":
-            self.sender = _ReferenceSender(reference_name, self.reference_timeout, self.name)
+            self.sender = ReferenceSender(reference_name, self.reference_timeout, self.name)
         else:
             self.pub_reference = rospy.Publisher(reference_name, ReferenceStamped, queue_size=1)
 
@@ -346,6 +104,7 @@ class MotionOptimizer(Component):
             rospy.Subscriber(self.odometry_topic, Odometry, self._on_odometry, queue_size=1),
             rospy.Subscriber(self.relative("sens_fuse/goal"), FormationGoal, self._on_goal, queue_size=1),
             rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self._on_detections, queue_size=1),
+            rospy.Subscriber(self.relative("sens_fuse/estimate"), CentroidEstimate, self._on_estimate, queue_size=1),
         ]
         for other in self.uav_names:
             if other != self.uav_name:
@@ -358,32 +117,11 @@ class MotionOptimizer(Component):
                         queue_size=1,
                     )
                 )
-        self.services = [
-            rospy.Service(self.private("set_mode"), SetMode, self._srv_set_mode),
-            rospy.Service(self.private("set_flag"), SetFlag, self._srv_set_flag),
-            rospy.Service(self.private("set_search_circle"), SetSearchCircle, self._srv_set_search_circle),
-            rospy.Service(self.private("get_state"), GetState, self._srv_get_state),
-        ]
-        modes = self.controller.modes
-        toggles = {
-            "trigger_motion": lambda: modes.toggle_flag("motion"),
-            "trigger_mode": modes.toggle_mode,
-            "record_centroid": lambda: modes.toggle_flag("record"),
-            "increase_radius": lambda: modes.change_radius(+1),
-            "decrease_radius": lambda: modes.change_radius(-1),
-            "trigger_ignore": lambda: modes.toggle_flag("ignore"),
-            "trigger_increase_x": lambda: modes.move_center(1, 0),
-            "trigger_decrease_x": lambda: modes.move_center(-1, 0),
-            "trigger_increase_y": lambda: modes.move_center(0, 1),
-            "trigger_decrease_y": lambda: modes.move_center(0, -1),
-            "trigger_automatic_control": lambda: modes.toggle_flag("automatic"),
-        }
-        for name, command in toggles.items():
-            self.services.append(rospy.Service(self.relative(name), Trigger, self._trigger_handler(command)))
         self.timers = [
             rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._on_control_timer),
             rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._on_state_timer),
         ]
+        self._advertise_commands()
         self._publish_state()
         self.is_initialized = True
 
@@ -405,7 +143,7 @@ class MotionOptimizer(Component):
             self.odometry = (np.array([p.x, p.y, p.z]), rospy.get_time())
 
     def _on_goal(self, msg):
-        if not self.is_initialized:
+        if not self.is_initialized or not self._world_frame_ok(msg, "the goal"):
             return
         c = msg.centroid
         if not msg.valid:
@@ -416,35 +154,39 @@ class MotionOptimizer(Component):
             rospy.logwarn_throttle(_WARN, "[%s] dropping a non-finite goal" % self.name)
             return
         with self.lock:
-            self.goal = (Goal((c.x, c.y, c.z), msg.formation_radius), rospy.get_time(), msg.header.stamp)
+            self.goal = (FormationTarget((c.x, c.y, c.z), msg.formation_radius), rospy.get_time(), msg.header.stamp)
+
+    def _world_frame_ok(self, msg, what):
+        if self.is_world_frame(msg.header.frame_id):
+            return True
+        rospy.logwarn_throttle(
+            _WARN,
+            "[%s] dropping %s in frame %r (expected %s)" % (self.name, what, msg.header.frame_id, self.world_frame),
+        )
+        return False
 
     def _on_detections(self, msg):
-        if not self.is_initialized:
-            return
-        if msg.header.frame_id and msg.header.frame_id.split("/")[-1] != self.world_frame.split("/")[-1]:
-            rospy.logwarn_throttle(
-                _WARN,
-                "[%s] dropping detections in frame %r (expected %s)"
-                % (self.name, msg.header.frame_id, self.world_frame),
-            )
+        if not self.is_initialized or not self._world_frame_ok(msg, "detections"):
             return
         points = [
             (d.position.x, d.position.y, d.position.z)
             for d in msg.detections
             if _finite(d.position.x, d.position.y, d.position.z)
         ]
-        now = rospy.get_time()
         with self.lock:
-            self.detections = (np.array(points).reshape(-1, 3), now)
-            for p in points:
-                self._remember_object(np.array(p), now)
+            self.detections = (np.array(points).reshape(-1, 3), rospy.get_time())
 
-    def _remember_object(self, p, now):
-        for k, (q, _) in enumerate(self.objects):
-            if np.linalg.norm(q - p) < OBJECT_MERGE_DISTANCE:
-                self.objects[k] = (p, now)
-                return
-        self.objects.append((p, now))
+    def _on_estimate(self, msg):
+        """The observation term's objects: the confirmed objects of the fused map the own SensFuse shares."""
+        if not self.is_initialized or not self._world_frame_ok(msg, "the fused estimate"):
+            return
+        points = [
+            (o.position.x, o.position.y, o.position.z)
+            for o in msg.objects
+            if o.confirmed and _finite(o.position.x, o.position.y, o.position.z)
+        ]
+        with self.lock:
+            self.objects = (np.array(points).reshape(-1, 3), rospy.get_time())
 
     def _on_claim(self, msg, name):
         if not self.is_initialized:
@@ -492,8 +234,8 @@ class MotionOptimizer(Component):
                 if (self.detections is not None and now - self.detections[1] <= self.detections_timeout)
                 else []
             )
-            self.objects = [(p, t) for p, t in self.objects if now - t <= self.object_memory]
-            objects = [p for p, _ in self.objects]
+            fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
+            objects = self.objects[0] if fresh_objects else ()
             result = self.controller.tick(own, self._fresh_neighbours(now), goal, dets, dt, objects)
             self.last_result = result
             if result.filter_reason:
@@ -516,19 +258,11 @@ class MotionOptimizer(Component):
         # The record copy is stamped with the newest measurement behind the goal (0 without one), so that
         # receive time minus stamp is the end-to-end latency from the camera image to this reference.
         record = ReferenceStamped(header=Header(stamp=decision_stamp, frame_id=self.world_frame))
-        record.reference.position = _point(position)
-        record.reference.heading = heading
-        self.pub_reference_record.publish(record)
+        self.pub_reference_record.publish(_with_reference(record, position, heading))
         if self.pub_reference is not None:
-            msg = ReferenceStamped(header=header)
-            msg.reference.position = _point(position)
-            msg.reference.heading = heading
-            self.pub_reference.publish(msg)
-            return
-        request = ReferenceStampedSrvRequest(header=header)
-        request.reference.position = _point(position)
-        request.reference.heading = heading
-        self.sender.submit(request)
+            self.pub_reference.publish(_with_reference(ReferenceStamped(header=header), position, heading))
+        else:
+            self.sender.submit(_with_reference(ReferenceStampedSrvRequest(header=header), position, heading))
 
     def _publish_claim(self, own, result):
         msg = FormationClaim()
@@ -545,24 +279,18 @@ class MotionOptimizer(Component):
         self.pub_claim.publish(msg)
 
     def _markers(self, own, result):
-        """Slot, goal point and the arrow to the last reference; a missing one is left to expire."""
-        stamp = rospy.Time.now()
-        index = mk.drone_index(self.uav_name, self.uav_names)
         height = self.controller.formation_height
-        out = MarkerArray()
-        if result.slot_position is not None:
-            color = mk.drone_color(self.uav_name, self.uav_names, 0.35)
-            slot = mk.make_marker(self.world_frame, stamp, "slot", index, Marker.SPHERE, color, (SLOT_SIZE,) * 3)
-            out.markers.append(mk.at(slot, (result.slot_position[0], result.slot_position[1], height)))
-        if result.goal_point is not None:
-            color = mk.drone_color(self.uav_name, self.uav_names, 0.9)
-            goal = mk.make_marker(self.world_frame, stamp, "goal", index, Marker.CUBE, color, (GOAL_SIZE,) * 3)
-            out.markers.append(mk.at(goal, (result.goal_point[0], result.goal_point[1], height)))
-        if self.last_reference is not None:
-            color = mk.drone_color(self.uav_name, self.uav_names)
-            arrow = mk.make_marker(self.world_frame, stamp, "reference", index, Marker.ARROW, color, ARROW_SIZE)
-            out.markers.append(mk.through(arrow, [own, self.last_reference]))
-        return out
+        slot, goal = result.slot_position, result.goal_point
+        return mk.formation_markers(
+            self.world_frame,
+            rospy.Time.now(),
+            self.uav_name,
+            self.uav_names,
+            None if slot is None else (slot[0], slot[1], height),
+            None if goal is None else (goal[0], goal[1], height),
+            own,
+            self.last_reference,
+        )
 
     def _publish_cost(self, result):
         msg = Float64MultiArray()
@@ -611,41 +339,3 @@ class MotionOptimizer(Component):
     def _on_state_timer(self, _event):
         if self.is_initialized:
             self._publish_state()
-
-    # -- commands ----------------------------------------------------------------------------------------------
-    def _command(self, command):
-        with self.lock:
-            ok, message = command()
-            state = self._state_message()
-            self._published_key = self.controller.modes.key()
-            description = self.controller.modes.describe()
-        self.pub_state.publish(state)
-        rospy.loginfo("[%s] %s -> %s" % (self.name, message, description))
-        return ok, message, state, description
-
-    def _srv_set_mode(self, req):
-        # SetMode and MotionState use the core's mode numbers (0 searching, 1 form formation)
-        ok, message, state, _ = self._command(lambda: self.controller.modes.set_mode(req.mode))
-        return SetModeResponse(success=ok, message=message, state=state)
-
-    def _srv_set_flag(self, req):
-        flag = FLAG_IDS.get(req.flag, "flag id %d" % req.flag)
-        ok, message, state, _ = self._command(lambda: self.controller.modes.set_flag(flag, req.value))
-        return SetFlagResponse(success=ok, message=message, state=state)
-
-    def _srv_set_search_circle(self, req):
-        radius = req.radius if req.set_radius else None
-        center = (req.center.x, req.center.y) if req.set_center else None
-        ok, message, state, _ = self._command(lambda: self.controller.modes.set_search_circle(radius, center))
-        return SetSearchCircleResponse(success=ok, message=message, state=state)
-
-    def _srv_get_state(self, _req):
-        with self.lock:
-            return GetStateResponse(state=self._state_message())
-
-    def _trigger_handler(self, command):
-        def handle(_req):
-            ok, message, _, description = self._command(command)
-            return TriggerResponse(success=ok, message="%s; %s" % (message, description))
-
-        return handle

@@ -19,7 +19,7 @@ from perception_formation.fusion.input_validation import ClockWatch, StampPolicy
 from perception_formation.fusion.network_filter import AVERAGINGS, INFORMATION, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
-from perception_formation.nodelets.base import WORLD_FRAMES, Component
+from perception_formation.nodelets.base import Component
 
 _WARN_PERIOD = 5.0
 
@@ -67,7 +67,6 @@ class SensFuse(Component):
 
     def initialize(self):
         self.load_identity()
-        self.world_suffix = WORLD_FRAMES[self.mrs_profile]
         self.uav_names = self.load_team()
 
         def number(key, default, rule, unit="", kind=float):
@@ -158,9 +157,6 @@ class SensFuse(Component):
             self.fusion.clear()
             self.last_detections = []
 
-    def _world_frame_ok(self, frame_id):
-        return frame_id.split("/")[-1] == self.world_suffix
-
     # -- callbacks ---------------------------------------------------------------------------------------------
     def on_detections(self, msg):
         if not self.is_initialized:
@@ -169,8 +165,8 @@ class SensFuse(Component):
         if msg.uav_name and msg.uav_name != self.uav_name:
             self._warn("dropping detections of drone %r on the own topic" % msg.uav_name)
             return
-        if not self._world_frame_ok(msg.header.frame_id):
-            self._warn("dropping detections in frame %r (expected */%s)" % (msg.header.frame_id, self.world_suffix))
+        if not self.is_world_frame(msg.header.frame_id):
+            self._warn("dropping detections in frame %r (expected %s)" % (msg.header.frame_id, self.world_frame))
             return
         stamp = msg.header.stamp.to_sec()
         problem = self.stamps.problem(stamp, now)
@@ -199,7 +195,7 @@ class SensFuse(Component):
             return
         if not msg.valid:
             return
-        if not self._world_frame_ok(msg.header.frame_id):
+        if not self.is_world_frame(msg.header.frame_id):
             self._warn("dropping %s's estimate in frame %r" % (other, msg.header.frame_id))
             return
         stamp = msg.header.stamp.to_sec()

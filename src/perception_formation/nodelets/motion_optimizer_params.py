@@ -1,0 +1,187 @@
+"""MotionOptimizer's parameters as one table, and the FormationController they describe. ROS-free (the nodelet loads
+the table from the parameter server), so the table and every check in it are unit-tested alone."""
+
+import math
+
+from perception_formation.control import motion_modes
+from perception_formation.control.cost import CostWeights
+from perception_formation.control.formation import ASSIGNMENTS
+from perception_formation.control.formation_controller import HEADING_MODES, FormationController
+from perception_formation.control.irprop import IRpropPlus
+from perception_formation.control.observation import MEASURES, ObservationModel
+from perception_formation.control.optimizer import VARIANTS, FormationOptimizer
+from perception_formation.control.safety_filter import SafetyFilter
+from perception_formation.control.search_circle import SearchCircle
+from perception_formation.params import (
+    Param,
+    ParamError,
+    Rule,
+    nonnegative,
+    one_of,
+    positive,
+    refused,
+    within,
+)
+from perception_formation.perception.sensor_model import RGBDSensorModel
+from perception_formation.safety_area import SafetyArea
+
+RPROP_KEYS = ("eta_plus", "eta_minus", "delta_max", "delta_min", "delta0")
+REFERENCE_OUTPUTS = ("service", "topic")
+
+
+def _d435(values):
+    """The RealSense D435 model of the configured image size: the camera defaults."""
+    return RGBDSensorModel.realsense_d435(values["observation/camera/width"], values["observation/camera/height"])
+
+
+def _is_xy(c):
+    return isinstance(c, list) and len(c) == 2 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in c)
+
+
+PARAMS = (
+    Param("variant", str, "irprop_plus", one_of(VARIANTS)),
+    Param("rate/control", float, 5.0, within(0, 100, "[Hz]")),
+    Param("rate/state", float, 1.0, within(0, 100, "[Hz]")),
+    Param("formation_height", float, 5.0, positive("[m]")),
+    Param("heading_mode", str, "fixed", one_of(HEADING_MODES)),
+    Param("heading", float, 0.0),
+    Param("reference_output", str, "service", one_of(REFERENCE_OUTPUTS)),
+    Param("reference_timeout", float, 0.5, positive("[s]")),
+    Param("claim_timeout", float, 2.0, positive("[s]")),
+    Param("goal_timeout", float, 3.0, positive("[s] (also the age limit of the fused objects)")),
+    Param("odometry_timeout", float, 1.0, positive("[s]")),
+    Param("detections_timeout", float, 1.0, positive("[s]")),
+    Param("optimisation/steps", int, 25, positive("iterations")),
+    Param("optimisation/eta_plus", float, 1.2),
+    Param("optimisation/eta_minus", float, 0.5),
+    Param("optimisation/delta_max", float, 1.0),
+    Param("optimisation/delta_min", float, 0.005),
+    Param("optimisation/delta0", float, 0.5),
+    Param("cost/smoothness_weight", float, 8.0, nonnegative()),
+    Param("cost/attraction_weight", float, 1.0, nonnegative()),
+    Param("cost/goal_depth", float, 5.0, nonnegative()),
+    Param("cost/goal_width", float, 25.0, positive("[m^2]")),
+    Param("cost/obstacle_weight", float, 25.0, nonnegative()),
+    Param("cost/obstacle_width", float, 4.0, positive("[m^2]")),
+    Param("observation/weight", float, 0.0, Rule(lambda w, _: w >= 0, ">= 0 (0 = observation term off)")),
+    Param("observation/measure", str, "logdet", one_of(MEASURES)),
+    Param("observation/prior_sigma", float, 1.0, positive("[m]")),
+    Param("observation/softness_px", float, 20.0, nonnegative("[px]")),
+    Param("observation/camera/width", int, 640, positive("[px]")),
+    Param("observation/camera/height", int, 480, positive("[px]")),
+    Param("observation/camera/fx", float, lambda v: _d435(v).fx, positive("[px]")),
+    Param("observation/camera/fy", float, lambda v: _d435(v).fy, positive("[px]")),
+    Param("observation/camera/cx", float, lambda v: _d435(v).cx),
+    Param("observation/camera/cy", float, lambda v: _d435(v).cy),
+    Param("observation/camera/pixel_sigma", float, 1.0, positive("[px]")),
+    Param("observation/camera/depth_sigma0", float, 0.005, nonnegative("[m]")),
+    Param("observation/camera/depth_sigma_k", float, 0.002, nonnegative("[1/m]")),
+    Param("formation/assignment", str, "hungarian", one_of(ASSIGNMENTS)),
+    Param("formation/angle_offset", float, 0.0),
+    Param("search_circle/formation_radius", float, 4.0, positive("[m]")),
+    Param("search_circle/min_radius", float, 1.0, positive("[m]")),
+    Param(
+        "search_circle/max_radius",
+        float,
+        20.0,
+        Rule(lambda r, v: r >= v["search_circle/min_radius"], "[m] >= min_radius"),
+    ),
+    Param(
+        "search_circle/radius",
+        float,
+        2.0,
+        Rule(
+            lambda r, v: v["search_circle/min_radius"] <= r <= v["search_circle/max_radius"],
+            "[m] in [min_radius, max_radius]",
+        ),
+    ),
+    Param("search_circle/center", list, [0.0, 0.0], Rule(lambda c, _: _is_xy(c), "[x, y] in metres")),
+    Param("search_circle/linear_speed", float, 0.222, nonnegative("[m/s]")),
+    Param("safety_area/polygon", list, [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]]),
+    Param("safety_area/min_z", float, 0.5),
+    Param("safety_area/max_z", float, 20.0),
+    Param("safety_distance", float, 1.5, nonnegative("[m]")),
+    Param("max_step", float, 3.0, positive("[m]")),
+)
+
+
+def _optimizer(v, full_name):
+    rprop = {key: v["optimisation/" + key] for key in RPROP_KEYS}
+    try:
+        IRpropPlus(2, **rprop)
+    except ValueError as err:
+        raise refused(full_name("optimisation"), err)
+    weights = CostWeights(
+        smoothness=v["cost/smoothness_weight"],
+        attraction=v["cost/attraction_weight"],
+        goal_depth=v["cost/goal_depth"],
+        goal_width=v["cost/goal_width"],
+        obstacle_weight=v["cost/obstacle_weight"],
+        obstacle_width=v["cost/obstacle_width"],
+        observation=v["observation/weight"],
+    )
+    return FormationOptimizer(variant=v["variant"], iterations=v["optimisation/steps"], weights=weights, **rprop)
+
+
+def _observation_model(v, full_name):
+    """The observation term's model, or None while its weight is 0 (the camera is checked either way)."""
+    camera = "observation/camera/"
+    try:
+        sensor = RGBDSensorModel(
+            *(v[camera + key] for key in ("fx", "fy", "cx", "cy", "width", "height")),
+            pixel_sigma=v[camera + "pixel_sigma"],
+            depth_sigma0=v[camera + "depth_sigma0"],
+            depth_sigma_k=v[camera + "depth_sigma_k"],
+        )
+    except ValueError as err:
+        raise refused(full_name("observation/camera"), err)
+    if v["observation/weight"] <= 0:
+        return None
+    return ObservationModel(
+        sensor,
+        v["formation_height"],
+        v["heading"],
+        v["observation/measure"],
+        v["observation/prior_sigma"],
+        v["observation/softness_px"],
+    )
+
+
+def _safety_filter(v, full_name):
+    try:
+        area = SafetyArea(v["safety_area/polygon"], v["safety_area/min_z"], v["safety_area/max_z"])
+    except (ValueError, TypeError) as err:
+        raise refused(full_name("safety_area"), err)
+    height = v["formation_height"]
+    if not area.min_z <= height <= area.max_z:
+        raise ParamError(
+            "parameter %s = %r is outside the safety area's height band [%r, %r]"
+            % (full_name("formation_height"), height, area.min_z, area.max_z)
+        )
+    return SafetyFilter(area, v["safety_distance"], v["max_step"])
+
+
+def build_controller(v, uav_name, uav_names, full_name):
+    """The FormationController the loaded values `v` describe; ParamError naming the parameters a part refuses.
+    full_name(name) -> the full parameter name, for the messages."""
+    modes = motion_modes.MotionModes(
+        v["search_circle/radius"],
+        v["search_circle/min_radius"],
+        v["search_circle/max_radius"],
+        v["search_circle/center"],
+    )
+    return FormationController(
+        uav_name,
+        uav_names,
+        _optimizer(v, full_name),
+        _safety_filter(v, full_name),
+        modes=modes,
+        search_circle=SearchCircle(v["search_circle/linear_speed"]),
+        assignment=v["formation/assignment"],
+        angle_offset=v["formation/angle_offset"],
+        search_formation_radius=v["search_circle/formation_radius"],
+        formation_height=v["formation_height"],
+        heading_mode=v["heading_mode"],
+        heading=v["heading"],
+        observation_model=_observation_model(v, full_name),
+    )

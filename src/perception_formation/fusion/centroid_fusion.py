@@ -23,21 +23,27 @@ OBJECT_MAP = "object_map"
 MODES = (CENTROID_MEMORY, OBJECT_MAP)
 
 
-#: default (q, r) of the network filter per mode. centroid_memory: the thesis' values; its measurement (the centroid
-#: of what is visible) jumps whenever the visible subset changes, which only a large r absorbs. object_map: the map
-#: centroid's own covariance describes the measurement, so q and r only need to be small (docs/fusion.md).
-KALMAN_DEFAULTS = {CENTROID_MEMORY: (0.1, 5.0), OBJECT_MAP: (1e-3, 1e-3)}
+#: default process noise q [m^2 per step] of the network filter per mode (the thesis' 0.1 for centroid_memory).
+PROCESS_NOISE = {CENTROID_MEMORY: 0.1, OBJECT_MAP: 1e-3}
+#: centroid_memory: the frame centroid's measurement noise [m^2] (the thesis' r = 5). The centroid of what is
+#: visible jumps whenever the visible subset changes, which only a large value absorbs.
+MEASUREMENT_NOISE = 5.0
+#: object_map: noise [m^2] added to the map centroid's own covariance, which already describes the measurement,
+#: so it only needs to be small (docs/fusion.md).
+ADDED_NOISE = 1e-3
 
 
 class FusionConfig:
-    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these); q, r default per mode."""
+    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these); q defaults per mode.
+    measurement_noise is used in centroid_memory mode only, added_noise in object_map mode only."""
 
     def __init__(
         self,
         mode=OBJECT_MAP,
         averaging=INFORMATION,
         q=None,
-        r=None,
+        measurement_noise=MEASUREMENT_NOISE,
+        added_noise=ADDED_NOISE,
         p0=1.0,
         memory_size=20,
         neighbour_timeout=2.0,
@@ -58,9 +64,9 @@ class FusionConfig:
             raise ValueError("mode must be one of %s, got %r" % (MODES, mode))
         self.mode = mode
         self.averaging = averaging
-        default_q, default_r = KALMAN_DEFAULTS[mode]
-        self.q = default_q if q is None else q
-        self.r = default_r if r is None else r
+        self.q = PROCESS_NOISE[mode] if q is None else q
+        self.measurement_noise = measurement_noise
+        self.added_noise = added_noise
         self.p0 = p0
         self.memory_size = memory_size
         self.neighbour_timeout = neighbour_timeout
@@ -99,7 +105,7 @@ class CentroidFusion:
             own_name,
             uav_names,
             config.q,
-            config.r,
+            self.extra_noise,
             config.p0,
             config.averaging,
             config.neighbour_timeout,
@@ -132,8 +138,11 @@ class CentroidFusion:
         self.last_map_info = float("-inf")
 
     @property
-    def r_extra(self):
-        return self.config.r * np.eye(3)
+    def extra_noise(self):
+        """The variance [m^2] the mode adds (times I3) to its measurement's covariance: the frame centroid's
+        measurement noise (centroid_memory) or the small added noise of the map centroid (object_map)."""
+        c = self.config
+        return c.measurement_noise if c.mode == CENTROID_MEMORY else c.added_noise
 
     # -- inputs ----------------------------------------------------------------------------------------------------
     def add_neighbour(self, estimate, objects=()):
@@ -170,7 +179,7 @@ class CentroidFusion:
         positions = np.array([z for _, z, _ in detections], dtype=float)
         z, cov = frame_centroid(positions, [r for _, _, r in detections])
         spread = spread_radius(positions, z)
-        result = self.filter.correct(z, cov + self.r_extra, stamp, spread, len(detections))
+        result = self.filter.correct(z, cov + self.extra_noise * np.eye(3), stamp, spread, len(detections))
         if result == REJECT:
             self.rejected += 1
             return result
@@ -205,7 +214,7 @@ class CentroidFusion:
         if z is None:
             return None
         spread = spread_radius([o.position for o in merged], z)
-        result = self.filter.correct(z, cov + self.r_extra, newest, spread, len(merged))
+        result = self.filter.correct(z, cov + self.extra_noise * np.eye(3), newest, spread, len(merged))
         if result == REJECT:
             self.rejected += 1
         return result

@@ -77,13 +77,16 @@ def run(
 
     scenario "objects": the six objects above, each drone sees a changing subset. scenario "one_target": a single
     object that drone 1 sees well, drone 2 sees with 5x the noise half of the time, the others never (this is where
-    the averaging of the network filter matters). filter_values: optional (q, r) instead of the mode's defaults;
-    localisation_sigma [m]: per-drone constant offset of everything the drone measures (localisation error)."""
+    the averaging of the network filter matters). filter_values: optional (q, r) instead of the mode's defaults, r the
+    mode's measurement (centroid_memory) or added (object_map) noise; localisation_sigma [m]: per-drone constant
+    offset of everything the drone measures (localisation error)."""
     rng = np.random.RandomState(seed)
     offsets = [rng.normal(0.0, localisation_sigma, 3) * np.array([1.0, 1.0, 0.5]) for _ in range(num_drones)]
     names = ["uav%d" % (i + 1) for i in range(num_drones)]
-    q, r = filter_values if filter_values is not None else (None, None)
-    cfg = FusionConfig(mode=mode, averaging=averaging, q=q, r=r)
+    cfg = FusionConfig(mode=mode, averaging=averaging)
+    if filter_values is not None:  # r stands for the noise of either mode: each mode uses only its own
+        q, r = filter_values
+        cfg = FusionConfig(mode=mode, averaging=averaging, q=q, measurement_noise=r, added_noise=r)
     fusions = [CentroidFusion(n, names, cfg) for n in names]
     truth = detectable_centroid(num_drones, duration) if scenario == "objects" else ONE_TARGET[1]
     in_flight = []  # (arrival time, receiver index, SharedEstimate, objects)

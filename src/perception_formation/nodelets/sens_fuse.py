@@ -9,22 +9,78 @@ warning; a clock jump backwards resets everything.
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import Point
 from std_srvs.srv import Trigger, TriggerResponse
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
-from perception_formation.fusion.centroid_fusion import KALMAN_DEFAULTS, MODES, OBJECT_MAP, CentroidFusion, FusionConfig
-from perception_formation.fusion.ellipsoid import confidence_scale, covariance_ellipsoid
+from perception_formation.fusion.centroid_fusion import (
+    ADDED_NOISE,
+    MEASUREMENT_NOISE,
+    MODES,
+    OBJECT_MAP,
+    PROCESS_NOISE,
+    CentroidFusion,
+    FusionConfig,
+)
+from perception_formation.fusion.ellipsoid import confidence_scale
 from perception_formation.fusion.input_validation import ClockWatch, StampPolicy, all_finite, is_covariance
 from perception_formation.fusion.network_filter import AVERAGINGS, INFORMATION, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
+from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.params import Param, Rule, at_least, nonnegative, one_of, positive
 
 _WARN_PERIOD = 5.0
 
-_positive = (lambda v: v > 0, "> 0")
-_non_negative = (lambda v: v >= 0, ">= 0")
+#: parameter -> FusionConfig field (the parameters map 1:1 onto the core's tunables)
+CONFIG_FIELDS = {
+    "mode": "mode",
+    "averaging": "averaging",
+    "kalman/q": "q",
+    "kalman/p0": "p0",
+    "centroid_memory/measurement_noise": "measurement_noise",
+    "memory_size": "memory_size",
+    "neighbour_timeout": "neighbour_timeout",
+    "gate/chi2": "gate_chi2",
+    "gate/confirm_count": "confirm_count",
+    "object_map/added_noise": "added_noise",
+    "object_map/confirm_hits": "confirm_hits",
+    "object_map/confirm_time": "confirm_time",
+    "object_map/process_noise": "object_process_noise",
+    "object_map/tentative_timeout": "tentative_timeout",
+    "object_map/localisation_noise": "localisation_noise",
+    "object_map/association_noise": "association_noise",
+    "max_object_height": "max_object_height",
+    "formation/min_radius": "min_radius",
+    "formation/radius_scale": "radius_scale",
+}
+PARAMS = (
+    Param("mode", str, OBJECT_MAP, one_of(MODES)),
+    Param("averaging", str, INFORMATION, one_of(AVERAGINGS)),
+    Param("ageing_timeout", float, 1.0, positive("[s]")),
+    Param("neighbour_timeout", float, 2.0, positive("[s]")),
+    Param("kalman/q", float, lambda v: PROCESS_NOISE[v["mode"]], positive("[m^2 per step]")),
+    Param("kalman/p0", float, 1.0, positive()),
+    Param("centroid_memory/measurement_noise", float, MEASUREMENT_NOISE, positive("[m^2]")),
+    Param("memory_size", int, 20, at_least(1)),
+    Param("gate/chi2", float, 16.27, positive("(squared Mahalanobis distance, 3 dof)")),
+    Param("gate/confirm_count", int, 10, at_least(1)),
+    Param("object_map/added_noise", float, ADDED_NOISE, positive("[m^2]")),
+    Param("object_map/confirm_hits", int, 5, at_least(1)),
+    Param("object_map/confirm_time", float, 1.0, nonnegative("[s]")),
+    Param("object_map/process_noise", float, 1e-4, nonnegative("[m^2/s]")),
+    Param("object_map/tentative_timeout", float, 2.0, positive("[s]")),
+    Param("object_map/localisation_noise", float, 0.0625, nonnegative("[m^2]")),
+    Param("object_map/association_noise", float, 0.0025, nonnegative("[m^2]")),
+    Param("max_object_height", float, 1.5, positive("[m] above the world origin")),
+    Param("formation/min_radius", float, 4.0, positive("[m]")),
+    Param("formation/radius_scale", float, 0.5, nonnegative()),
+    Param("rate/publish", float, 10.0, positive("[Hz]")),
+    Param("marker_confidence", float, 0.95, Rule(lambda c, _: 0 < c < 1, "in (0, 1)")),
+    Param("input/max_future", float, 0.5, nonnegative("[s]")),
+    Param("input/max_age", float, 2.0, positive("[s]")),
+    Param("input/clock_jump", float, 1.0, nonnegative("[s]")),
+)
 
 
 def estimate_from_msg(msg):
@@ -68,44 +124,16 @@ class SensFuse(Component):
     def initialize(self):
         self.load_identity()
         self.uav_names = self.load_team()
-
-        def number(key, default, rule, unit="", kind=float):
-            return self.param(key, default, kind=kind, check=rule[0], why="%s %s" % (unit, rule[1]))
-
-        mode = self.param("mode", OBJECT_MAP, kind=str, check=lambda m: m in MODES, why="one of %s" % ", ".join(MODES))
-        averaging = self.param(
-            "averaging", INFORMATION, kind=str, check=lambda a: a in AVERAGINGS, why="one of %s" % ", ".join(AVERAGINGS)
-        )
-        self.ageing_timeout = number("ageing_timeout", 1.0, _positive, "[s]")
-        neighbour_timeout = number("neighbour_timeout", 2.0, _positive, "[s]")
+        v = self.params(PARAMS)
+        self.ageing_timeout = v["ageing_timeout"]
         config = FusionConfig(
-            mode=mode,
-            averaging=averaging,
-            q=number("kalman/q", KALMAN_DEFAULTS[mode][0], _positive, "[m^2 per step]"),
-            r=number("kalman/r", KALMAN_DEFAULTS[mode][1], _positive, "[m^2]"),
-            p0=number("kalman/p0", 1.0, _positive),
-            memory_size=number("memory_size", 20, (lambda n: n >= 1, ">= 1"), "", int),
-            neighbour_timeout=neighbour_timeout,
-            max_extrapolation=self.ageing_timeout,
-            gate_chi2=number("gate/chi2", 16.27, _positive, "(squared Mahalanobis distance, 3 dof)"),
-            confirm_count=number("gate/confirm_count", 10, (lambda n: n >= 1, ">= 1"), "", int),
-            confirm_hits=number("object_map/confirm_hits", 5, (lambda n: n >= 1, ">= 1"), "", int),
-            confirm_time=number("object_map/confirm_time", 1.0, _non_negative, "[s]"),
-            object_process_noise=number("object_map/process_noise", 1e-4, _non_negative, "[m^2/s]"),
-            tentative_timeout=number("object_map/tentative_timeout", 2.0, _positive, "[s]"),
-            localisation_noise=number("object_map/localisation_noise", 0.0625, _non_negative, "[m^2]"),
-            association_noise=number("object_map/association_noise", 0.0025, _non_negative, "[m^2]"),
-            max_object_height=number("max_object_height", 1.5, _positive, "[m] above the world origin"),
-            min_radius=number("formation/min_radius", 4.0, _positive, "[m]"),
-            radius_scale=number("formation/radius_scale", 0.5, _non_negative),
+            max_extrapolation=self.ageing_timeout, **{f: v[name] for name, f in CONFIG_FIELDS.items()}
         )
-        self.rate = number("rate/publish", 10.0, _positive, "[Hz]")
-        confidence = self.param("marker_confidence", 0.95, kind=float, check=lambda c: 0 < c < 1, why="in (0, 1)")
-        self.marker_scale = confidence_scale(confidence)
-        self.stamps = StampPolicy(
-            number("input/max_future", 0.5, _non_negative, "[s]"), number("input/max_age", 2.0, _positive, "[s]")
-        )
-        self.clock = ClockWatch(number("input/clock_jump", 1.0, _non_negative, "[s]"))
+        mode, averaging = config.mode, config.averaging
+        self.rate = v["rate/publish"]
+        self.marker_scale = confidence_scale(v["marker_confidence"])
+        self.stamps = StampPolicy(v["input/max_future"], v["input/max_age"])
+        self.clock = ClockWatch(v["input/clock_jump"])
 
         self.fusion = CentroidFusion(self.uav_name, self.uav_names, config)
         self.last_detections = []
@@ -235,7 +263,16 @@ class SensFuse(Component):
         self.pub_estimate.publish(self._estimate_msg(estimate, objects, ageing, stamp, num_measurements))
         self.pub_goal.publish(self._goal_msg(goal, ageing, stamp))
         if self.pub_markers.get_num_connections() > 0:
-            self.pub_markers.publish(self._markers(estimate, goal, detections, now_time))
+            self.pub_markers.publish(
+                mk.fusion_markers(
+                    self.world_frame,
+                    now_time,
+                    self.marker_scale,
+                    (estimate.x[:3], estimate.P[:3, :3]) if estimate.valid else None,
+                    (goal.centroid, goal.covariance) if goal.valid else None,
+                    [(position, covariance) for _, position, covariance in detections],
+                )
+            )
 
     # -- messages ----------------------------------------------------------------------------------------------
     def _estimate_msg(self, e, objects, ageing, stamp, num_measurements):
@@ -274,35 +311,3 @@ class SensFuse(Component):
             msg.centroid.x, msg.centroid.y, msg.centroid.z = (float(v) for v in goal.centroid)
             msg.centroid_covariance = goal.covariance.reshape(9).tolist()
         return msg
-
-    def _ellipsoid(self, ns, marker_id, position, covariance, rgba, stamp):
-        m = Marker()
-        m.header.frame_id = self.world_frame
-        m.header.stamp = stamp
-        m.ns = ns
-        m.id = marker_id
-        m.type = Marker.SPHERE
-        m.action = Marker.ADD
-        diameters, q = covariance_ellipsoid(covariance, self.marker_scale)
-        m.pose.position = Point(*(float(v) for v in position))
-        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = (float(v) for v in q)
-        m.scale.x, m.scale.y, m.scale.z = (max(float(d), 1e-3) for d in diameters)
-        m.color.r, m.color.g, m.color.b, m.color.a = rgba
-        return m
-
-    def _markers(self, estimate, goal, detections, stamp):
-        out = MarkerArray()
-        clear = Marker()
-        clear.header.frame_id = self.world_frame
-        clear.header.stamp = stamp
-        clear.action = Marker.DELETEALL
-        out.markers.append(clear)
-        if estimate.valid:
-            out.markers.append(
-                self._ellipsoid("estimate", 0, estimate.x[:3], estimate.P[:3, :3], (1.0, 1.0, 0.0, 0.5), stamp)
-            )
-        if goal.valid:
-            out.markers.append(self._ellipsoid("goal", 0, goal.centroid, goal.covariance, (0.0, 1.0, 0.0, 0.3), stamp))
-        for i, (_, position, covariance) in enumerate(detections):
-            out.markers.append(self._ellipsoid("detections", i, position, covariance, (1.0, 0.0, 1.0, 0.6), stamp))
-        return out

@@ -62,7 +62,9 @@ OBJECTS = [("red", (0.0, 0.0, 0.0)), ("blue", (2.0, 0.0, 0.0)), ("purple", (1.0,
 
 def test_centroid_memory_keeps_a_frame_with_a_hanging_object_out_of_the_memory():
     rng = np.random.RandomState(3)
-    f = CentroidFusion("uav1", ["uav1"], FusionConfig(mode=CENTROID_MEMORY, q=1e-3, measurement_noise=1e-3, confirm_count=10))
+    f = CentroidFusion(
+        "uav1", ["uav1"], FusionConfig(mode=CENTROID_MEMORY, q=1e-3, measurement_noise=1e-3, confirm_count=10)
+    )
     for k in range(60):
         f.add_detections(_frame(OBJECTS, rng), k / 30.0)
     goal_before = f.goal().centroid

@@ -9,16 +9,11 @@ import rospy
 from geometry_msgs.msg import Transform
 from sensor_msgs.msg import Image
 
-from perception_formation.nodelets.blob_det import (
-    COLOR_ENCODINGS,
-    DEPTH_ENCODINGS,
-    bgr_image_msg,
-    image_to_array,
-    process_frame,
-)
+from perception_formation.nodelets.blob_det import bgr_image_msg, image_to_array, process_frame
 from perception_formation.perception.blob_detector import BlobDetector
 from perception_formation.perception.blob_locator import BlobLocator
 from perception_formation.perception.color_sets import select_color_set
+from perception_formation.perception.image_encodings import COLOR_ENCODINGS, DEPTH_ENCODINGS
 from perception_formation.perception.projection import CameraIntrinsics, RGBDCamera
 from perception_formation.perception.synthetic_images import render_nadir
 

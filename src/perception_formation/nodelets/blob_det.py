@@ -15,15 +15,41 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from perception_formation.msg import Detection, DetectionArray
 from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.params import Param, Rule, at_least, non_empty, nonnegative, positive, within
 from perception_formation.perception.blob_detector import RETRIEVAL_MODES, BlobDetector, to_bgr
 from perception_formation.perception.blob_locator import BlobLocator
 from perception_formation.perception.color_sets import DEFAULT_COLOR_SETS, DEFAULT_COLORS, select_color_set
+from perception_formation.perception.image_encodings import BGR8, COLOR_ENCODINGS, DEPTH_ENCODINGS, LAYOUT
 from perception_formation.perception.projection import CameraIntrinsics, RGBDCamera, quaternion_to_rotation
 
-_LAYOUT = {"rgb8": (np.uint8, 3), "bgr8": (np.uint8, 3), "16UC1": (np.uint16, 1), "32FC1": (np.float32, 1)}
-COLOR_ENCODINGS = ("rgb8", "bgr8")
-DEPTH_ENCODINGS = ("16UC1", "32FC1")
 _WARN_PERIOD = 5.0
+PARAMS = (
+    Param("color_set", str, "ground"),
+    Param("color_sets", dict, DEFAULT_COLOR_SETS),
+    Param("colors", dict, DEFAULT_COLORS),
+    Param("min_blob_area", float, 200.0, nonnegative("[px^2]")),
+    Param(
+        "morphology", int, 0, Rule(lambda k, _: k >= 0, "0 (off, as the original) or the open/close kernel size [px]")
+    ),
+    Param(
+        "contour_retrieval",
+        str,
+        "tree",
+        Rule(lambda r, _: r in RETRIEVAL_MODES, "tree (original: holes are blobs too) or external"),
+    ),
+    Param("min_depth_fraction", float, 0.3, within(0, 1, "fraction of a blob's pixels that need a valid depth,")),
+    Param("sync_slop", float, 0.05, positive("[s]")),
+    Param("skip_first_frames", int, 10, at_least(0, "number of frames ignored at start (exposure settling),")),
+    Param("tf_timeout", float, 0.05, nonnegative("[s]")),
+    Param("pixel_sigma", float, 1.0, positive("[px]")),
+    Param("depth_sigma0", float, 0.005, nonnegative("[m]")),
+    Param("depth_sigma_k", float, 0.002, nonnegative("[1/m] (depth sigma = sigma0 + k d^2)")),
+    Param("min_depth", float, 0.2, nonnegative("[m]")),
+    Param("max_depth", float, 15.0, Rule(lambda d, v: d > v["min_depth"], "[m] > min_depth")),
+    Param("camera/image_topic", str, "rgbd_down/color/image_raw", non_empty("a topic")),
+    Param("camera/depth_topic", str, "rgbd_down/aligned_depth_to_color/image_raw", non_empty("a topic")),
+    Param("camera/info_topic", str, "rgbd_down/color/camera_info", non_empty("a topic")),
+)
 _IMAGE_BUFF_SIZE = 2**24  # rospy's default 64 kB receive buffer adds latency to 1 MB images
 
 
@@ -32,7 +58,7 @@ def image_to_array(msg, encodings):
     encoding is not in `encodings`, it is empty or its size fields do not match its data."""
     if msg.encoding not in encodings:
         raise ValueError("encoding %r is not one of %s" % (msg.encoding, ", ".join(encodings)))
-    dtype, channels = _LAYOUT[msg.encoding]
+    dtype, channels = LAYOUT[msg.encoding]
     height, width, step = msg.height, msg.width, msg.step
     if height == 0 or width == 0:
         raise ValueError("empty %dx%d image" % (width, height))
@@ -50,7 +76,7 @@ def image_to_array(msg, encodings):
 
 
 def build_detection_array(header, world_frame, uav_name, camera_frame, camera_position, detections):
-    """DetectionArray message of one frame's detections (core Detection tuples)."""
+    """DetectionArray message of one frame's detections (perception.blob_locator.WorldDetection tuples)."""
     out = DetectionArray()
     out.header.stamp = header.stamp
     out.header.frame_id = world_frame
@@ -75,7 +101,7 @@ def bgr_image_msg(header, bgr):
     msg = Image()
     msg.header = header
     msg.height, msg.width = bgr.shape[:2]
-    msg.encoding = "bgr8"
+    msg.encoding = BGR8
     msg.step = bgr.shape[1] * 3
     msg.data = np.ascontiguousarray(bgr).tobytes()
     return msg
@@ -106,74 +132,26 @@ class BlobDet(Component):
 
     def initialize(self):
         self.load_identity()
-
-        color_set = self.param("color_set", "ground", kind=str)
-        color_sets = self.param("color_sets", DEFAULT_COLOR_SETS, kind=dict)
+        v = self.params(PARAMS)
         colors = dict(DEFAULT_COLORS)  # a user file may override single colours; the others keep the defaults
-        colors.update(self.param("colors", DEFAULT_COLORS, kind=dict))
+        colors.update(v["colors"])
         try:
-            selected = select_color_set(color_set, color_sets, colors)
+            selected = select_color_set(v["color_set"], v["color_sets"], colors)
         except ValueError as err:
-            raise ParamError("parameter %s = %r is refused: %s" % (self.private("color_set"), color_set, err))
-        min_blob_area = self.param("min_blob_area", 200.0, kind=float, check=lambda a: a >= 0, why="[px^2] >= 0")
-        morphology = self.param(
-            "morphology",
-            0,
-            kind=int,
-            check=lambda k: k >= 0,
-            why="0 (off, as the original) or the open/close kernel size [px]",
-        )
-        retrieval = self.param(
-            "contour_retrieval",
-            "tree",
-            kind=str,
-            check=lambda r: r in RETRIEVAL_MODES,
-            why="tree (original: holes are blobs too) or external",
-        )
-        min_depth_fraction = self.param(
-            "min_depth_fraction",
-            0.3,
-            kind=float,
-            check=lambda f: 0 < f <= 1,
-            why="fraction of a blob's pixels that need a valid depth, in (0, 1]",
-        )
-        self.sync_slop = self.param("sync_slop", 0.05, kind=float, check=lambda s: s > 0, why="[s] > 0")
-        self.skip_first_frames = self.param(
-            "skip_first_frames",
-            10,
-            kind=int,
-            check=lambda n: n >= 0,
-            why="number of frames ignored at start (exposure settling), >= 0",
-        )
-        self.tf_timeout = self.param("tf_timeout", 0.05, kind=float, check=lambda t: t >= 0, why="[s] >= 0")
-        noise = {
-            "pixel_sigma": self.param("pixel_sigma", 1.0, kind=float, check=lambda s: s > 0, why="[px] > 0"),
-            "depth_sigma0": self.param("depth_sigma0", 0.005, kind=float, check=lambda s: s >= 0, why="[m] >= 0"),
-            "depth_sigma_k": self.param(
-                "depth_sigma_k",
-                0.002,
-                kind=float,
-                check=lambda s: s >= 0,
-                why="[1/m] >= 0 (depth sigma = sigma0 + k d^2)",
-            ),
-            "min_depth": self.param("min_depth", 0.2, kind=float, check=lambda d: d >= 0, why="[m] >= 0"),
-        }
-        noise["max_depth"] = self.param(
-            "max_depth", 15.0, kind=float, check=lambda d: d > noise["min_depth"], why="[m] > min_depth"
-        )
-        self.noise = noise
-        self.image_topic = self.relative(
-            self.param("camera/image_topic", "rgbd_down/color/image_raw", kind=str, check=bool)
-        )
-        self.depth_topic = self.relative(
-            self.param("camera/depth_topic", "rgbd_down/aligned_depth_to_color/image_raw", kind=str, check=bool)
-        )
-        self.info_topic = self.relative(
-            self.param("camera/info_topic", "rgbd_down/color/camera_info", kind=str, check=bool)
-        )
+            raise ParamError("parameter %s = %r is refused: %s" % (self.private("color_set"), v["color_set"], err))
+        self.sync_slop = v["sync_slop"]
+        self.skip_first_frames = v["skip_first_frames"]
+        self.tf_timeout = v["tf_timeout"]
+        self.noise = {key: v[key] for key in ("pixel_sigma", "depth_sigma0", "depth_sigma_k", "min_depth", "max_depth")}
+        self.image_topic = self.relative(v["camera/image_topic"])
+        self.depth_topic = self.relative(v["camera/depth_topic"])
+        self.info_topic = self.relative(v["camera/info_topic"])
+        color_set = v["color_set"]
 
-        detector = BlobDetector(selected, min_area=min_blob_area, morphology=morphology, retrieval=retrieval)
-        self.locator = BlobLocator(detector, min_valid_fraction=min_depth_fraction)
+        detector = BlobDetector(
+            selected, min_area=v["min_blob_area"], morphology=v["morphology"], retrieval=v["contour_retrieval"]
+        )
+        self.locator = BlobLocator(detector, min_valid_fraction=v["min_depth_fraction"])
         self.camera = None  # RGBDCamera of the last valid camera_info, guarded by self.lock
         self._camera_key = None
         self.camera_frame = ""

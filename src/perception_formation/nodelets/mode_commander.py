@@ -29,6 +29,7 @@ from perception_formation.control.commander_keys import (
     format_state_table,
 )
 from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.params import Param, Rule, positive
 from perception_formation.srv import (
     GetState,
     GetStateRequest,
@@ -100,12 +101,13 @@ class ModeCommander(Component):
         own_default = os.environ.get("UAV_NAME") or self.namespace.strip("/").split("/")[0]
         self.uav_names = list(uav_names)
         # empty = no own drone (ground station): `q` then stops nothing
-        self.uav_name = self.param(
-            "uav_name", own_default, kind=str, check=lambda v: "/" not in v, why="a drone name or empty"
+        values = self.params(
+            (
+                Param("uav_name", str, own_default, Rule(lambda v, _: "/" not in v, "a drone name or empty")),
+                Param("service_timeout", float, 2.0, positive("seconds per service call,")),
+            )
         )
-        self.service_timeout = self.param(
-            "service_timeout", 2.0, kind=float, check=lambda v: v > 0, why="seconds per service call, > 0"
-        )
+        self.uav_name, self.service_timeout = values["uav_name"], values["service_timeout"]
         self.is_initialized = True
 
     # -- service calls -----------------------------------------------------------------------------------------

@@ -16,16 +16,16 @@ import collections
 import cv2
 import numpy as np
 
+from perception_formation.perception.image_encodings import BGR8, COLOR_ENCODINGS, RGB8
+
 #: one detected blob: colour label, centre (u = column, v = row) [px], enclosing radius [px], contour area [px^2],
 #: the contour (N x 1 x 2 int32, image coordinates) and its bounding box (x, y, w, h)
 Blob = collections.namedtuple("Blob", ["label", "u", "v", "radius", "area", "contour", "bbox"])
 
-_TO_HSV = {"rgb8": cv2.COLOR_RGB2HSV, "bgr8": cv2.COLOR_BGR2HSV}
-_TO_BGR = {"rgb8": cv2.COLOR_RGB2BGR, "bgr8": None}
+_TO_HSV = {RGB8: cv2.COLOR_RGB2HSV, BGR8: cv2.COLOR_BGR2HSV}
+_TO_BGR = {RGB8: cv2.COLOR_RGB2BGR, BGR8: None}
 _RETRIEVAL = {"tree": cv2.RETR_TREE, "external": cv2.RETR_EXTERNAL}
 
-#: colour encodings the detector understands
-COLOR_ENCODINGS = tuple(sorted(_TO_HSV))
 #: contour retrieval modes
 RETRIEVAL_MODES = tuple(sorted(_RETRIEVAL))
 

@@ -12,7 +12,9 @@ from perception_formation.perception.depth import blob_depth, check_depth_image
 
 #: one located blob: colour label, position (3,) and covariance (3, 3) in the world frame [m, m^2], contour area
 #: [px^2], centre pixel (u = column, v = row) and the depth along the optical axis [m]
-Detection = collections.namedtuple("Detection", ["label", "position", "covariance", "area", "u", "v", "depth"])
+WorldDetection = collections.namedtuple(
+    "WorldDetection", ["label", "position", "covariance", "area", "u", "v", "depth"]
+)
 
 
 class BlobLocator:
@@ -58,5 +60,7 @@ class BlobLocator:
         if not kept:
             return [], blobs
         points, covs = camera.locate([b.u for b in kept], [b.v for b in kept], depths, rotation, translation)
-        detections = [Detection(b.label, points[i], covs[i], b.area, b.u, b.v, depths[i]) for i, b in enumerate(kept)]
+        detections = [
+            WorldDetection(b.label, points[i], covs[i], b.area, b.u, b.v, depths[i]) for i, b in enumerate(kept)
+        ]
         return detections, blobs

@@ -11,10 +11,7 @@ import math
 import cv2
 import numpy as np
 
-#: metres per unit of each depth encoding the node accepts (16UC1 millimetres, 32FC1 metres)
-DEPTH_SCALE = {"16UC1": 0.001, "32FC1": 1.0}
-DEPTH_ENCODINGS = tuple(sorted(DEPTH_SCALE))
-_DTYPES = {"16UC1": np.uint16, "32FC1": np.float32}
+from perception_formation.perception.image_encodings import DEPTH_ENCODINGS, DEPTH_MM, DEPTH_SCALE, LAYOUT
 
 
 def check_depth_image(depth, encoding):
@@ -22,7 +19,7 @@ def check_depth_image(depth, encoding):
     if encoding not in DEPTH_SCALE:
         raise ValueError("depth encoding must be one of %s, got %r" % (", ".join(DEPTH_ENCODINGS), encoding))
     depth = np.asarray(depth)
-    if depth.ndim != 2 or depth.size == 0 or depth.dtype != _DTYPES[encoding]:
+    if depth.ndim != 2 or depth.size == 0 or depth.dtype != LAYOUT[encoding][0]:
         raise ValueError("expected a non-empty H x W %s depth image, got %s %s" % (encoding, depth.shape, depth.dtype))
 
 
@@ -44,7 +41,7 @@ def blob_depth(depth, encoding, contour, bbox, min_valid_fraction=0.3, min_depth
     if values.size == 0:
         return None
     scale = DEPTH_SCALE[encoding]
-    if encoding == "16UC1":  # compare in raw millimetres: no conversion of every pixel
+    if encoding == DEPTH_MM:  # compare in raw millimetres: no conversion of every pixel
         lo = max(1, int(math.ceil(min_depth / scale)))
         hi = int(math.floor(max_depth / scale)) if math.isfinite(max_depth) else 65535
         valid = values[(values >= lo) & (values <= hi)]

@@ -29,10 +29,10 @@ from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
 
+from perception_formation import mrs_profile
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.perception.sensor_model import RGBDSensorModel
-from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
 from perception_formation.sim.footprint import ground_footprint
 from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN, RGBDRenderer
@@ -96,10 +96,12 @@ class _DroneWire:
         self.origin_frame = origin_frame
         self.fcu_frame = name + "/fcu"
         self.optical_frame = name + "/rgbd_down/color_optical"
-        odom_topic = "estimation_manager/odom_main" if profile == "1.5" else "odometry/odom_main"
-        self.odom_pub = rospy.Publisher("/%s/%s" % (name, odom_topic), Odometry, queue_size=10)
+        topics = mrs_profile.profile(profile)
+        self.odom_pub = rospy.Publisher("/%s/%s" % (name, topics.odometry_topic), Odometry, queue_size=10)
         self.slow_odom_pub = (
-            rospy.Publisher("/%s/odometry/slow_odom" % name, Odometry, queue_size=10) if profile == "1.0" else None
+            rospy.Publisher("/%s/%s" % (name, topics.slow_odometry_topic), Odometry, queue_size=10)
+            if topics.slow_odometry_topic
+            else None
         )
         self.image_pub = rospy.Publisher("/%s/rgbd_down/color/image_raw" % name, Image, queue_size=2)
         self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image, queue_size=2)
@@ -134,8 +136,8 @@ class StubSim(Component):
             "mrs_profile",
             "1.0",
             kind=(str, float),
-            check=lambda v: "%s" % v in ORIGIN_FRAMES,
-            why="one of %s" % ", ".join(sorted(ORIGIN_FRAMES)),
+            check=lambda v: "%s" % v in mrs_profile.PROFILES,
+            why="one of %s" % ", ".join(mrs_profile.NAMES),
         )
         profile = "%s" % profile  # an unquoted 1.5 in a launch file arrives as a float
         self.rtf = self.param(
@@ -202,8 +204,8 @@ class StubSim(Component):
             collision,
             seed,
         )
-        self.origin_frame = ORIGIN_FRAMES[profile]
-        self.wires = {n: _DroneWire(n, "%s/%s" % (n, self.origin_frame), profile) for n in uav_names}
+        self.origin_frame = mrs_profile.profile(profile).world_frame
+        self.wires = {n: _DroneWire(n, mrs_profile.world_frame(n, profile), profile) for n in uav_names}
         self.camera_info = self._camera_info_template()
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None

@@ -9,9 +9,8 @@ import math
 
 import numpy as np
 
+from perception_formation import mrs_profile
 from perception_formation.sim.flight import FAILED, FLYING, LANDED, LANDING, TAKING_OFF
-
-ORIGIN_FRAMES = {"1.0": "gps_origin", "1.5": "world_origin"}
 
 MSG_REFERENCE_SET = "reference set"
 MSG_NOT_FINITE = "NaN detected: the incoming reference is not finite!"
@@ -41,11 +40,9 @@ class ControlInterface:
     """MRS-like reference handling of one drone: frames, checks and answers."""
 
     def __init__(self, uav_name, profile, safety_area, local_origin):
-        if profile not in ORIGIN_FRAMES:
-            raise ValueError("mrs_profile must be one of %s, got %r" % (", ".join(sorted(ORIGIN_FRAMES)), profile))
+        self.origin_frame = mrs_profile.world_frame(uav_name, profile)  # ValueError for an unknown profile
         self.uav_name = uav_name
         self.profile = profile
-        self.origin_frame = "%s/%s" % (uav_name, ORIGIN_FRAMES[profile])
         self.safety_area = safety_area
         self.local_origin = np.array(local_origin, dtype=float)
 

@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from perception_formation import mrs_profile
 from perception_formation.sim.world import load_world, resolve_world_path
 
 PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -60,7 +61,7 @@ def parse_args(argv):
     parser.add_argument("--slot-tolerance", type=float, default=0.5, help="[m] a drone within this holds its slot")
     parser.add_argument("--out", default=os.path.join(os.getcwd(), "output", "mission"))
     parser.add_argument("--attach", action="store_true", help="drive a running system instead of starting one")
-    parser.add_argument("--mrs-profile", default="1.0", choices=["1.0", "1.5"])
+    parser.add_argument("--mrs-profile", default=mrs_profile.DEFAULT, choices=mrs_profile.NAMES)
     parser.add_argument("--false-positive", metavar="UAV", help="fault: a coloured object hangs before UAV's camera")
     parser.add_argument("--camera-stop", metavar="UAV:T", help="fault: UAV's camera stops publishing at sim time T")
     parser.add_argument("--drone-fail", metavar="UAV:T", help="fault: UAV fails (stops responding) at sim time T")
@@ -187,9 +188,9 @@ class SystemLauncher:
 class BagRecorder:
     """rosbag record of the mission topics (no images), closed cleanly with SIGINT."""
 
-    def __init__(self, path, uavs, mrs_profile):
+    def __init__(self, path, uavs, profile):
         self.path = path
-        odom = "odometry/odom_main" if mrs_profile == "1.0" else "estimation_manager/odom_main"
+        odom = mrs_profile.profile(profile).odometry_topic
         topics = [
             "/mission/events",
             "/stub_sim/ground_truth/objects",
@@ -311,7 +312,7 @@ class Mission:
         from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, MotionState
         from perception_formation.srv import GetState, SetFlag, SetMode, SetSearchCircle
 
-        odom = "odometry/odom_main" if self.args.mrs_profile == "1.0" else "estimation_manager/odom_main"
+        odom = mrs_profile.profile(self.args.mrs_profile).odometry_topic
         self.subscribers = []
         self.proxies = {}
         for uav in self.args.uavs:

@@ -36,9 +36,8 @@ def _cli(*args):
     return subprocess.run(
         [sys.executable, "-m", "perception_formation.mrs_profile"] + list(args),
         env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        universal_newlines=True,
+        capture_output=True,
+        text=True,
         timeout=30,
     )
 

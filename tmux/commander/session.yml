@@ -11,7 +11,10 @@
   uavs = (ENV["PF_UAV_NAMES"] || "uav1 uav2 uav3").split(/[\s,]+/).reject(&:empty?)
   uav_list = "[" + uavs.join(",") + "]"
   profile = ENV["PF_MRS_PROFILE"] || "1.0"
-  raise "PF_MRS_PROFILE must be 1.0 or 1.5, got #{profile}" unless ["1.0", "1.5"].include?(profile)
+  # what differs between MRS 1.0 and 1.5 comes from the package's one table (perception_formation.mrs_profile)
+  mrs = IO.popen(["/usr/bin/python3", "-m", "perception_formation.mrs_profile", profile, "nimbro_package"], err: [:child, :out], &:read)
+  raise "PF_MRS_PROFILE=#{profile}: #{mrs.strip}" unless $?.success?
+  nimbro = mrs.strip
   setup = ENV["PF_SETUP"].to_s.empty? ? "" : "source #{ENV['PF_SETUP']}; "
   station = ENV["UAV_NAME"].to_s.empty? ? `hostname`.strip : ENV["UAV_NAME"]
   socket = ENV["PF_TMUX_SOCKET"].to_s
@@ -29,7 +32,7 @@ windows:
         - roscore
   - nimbro:
       panes:
-        - pf_wait_for_ros; rosrun <%= profile == "1.0" ? "mrs_uav_general" : "mrs_uav_deployment" %> run_nimbro.py $NETWORK_CONFIG ../uav/nimbro.yaml
+        - pf_wait_for_ros; rosrun <%= nimbro %> run_nimbro.py $NETWORK_CONFIG ../uav/nimbro.yaml
   - commander:
       panes:
         - pf_wait_for_ros; rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120

@@ -5,25 +5,8 @@
 # Environment: see session.yml. Stop with ../kill.sh.
 set -eu
 cd "$(dirname "$0")"
-detached=${PF_TMUX_DETACHED:-0}
-for arg in "$@"; do
-  case $arg in
-    -d|--detached) detached=1 ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
-    *) echo "start.sh: unknown option $arg (use --detached)" >&2; exit 2 ;;
-  esac
-done
-if ! rospack find perception_formation >/dev/null 2>&1; then
-  echo "start.sh: package perception_formation not found: source your workspace's setup.bash first" >&2
-  exit 1
-fi
-names=${PF_UAV_NAMES:-uav1 uav2 uav3}
-if [ -z "${NETWORK_CONFIG:-}" ]; then
-  NETWORK_CONFIG=${TMPDIR:-/tmp}/pf_network_config_commander.yaml
-  printf 'network:\n  robot_names: [%s]\n' "$(echo $names | tr ' ,' '\n\n' | grep -v '^$' | paste -sd, -)" >"$NETWORK_CONFIG"
-  export NETWORK_CONFIG
-fi
-if [ "$detached" = 1 ]; then
-  exec tmuxinator start -p session.yml --no-attach
-fi
-exec tmuxinator start -p session.yml
+source ../pf_shell_additions.sh
+pf_start_options "$@"
+pf_require_package
+pf_network_config commander
+pf_start_session

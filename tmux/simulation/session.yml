@@ -15,11 +15,15 @@
   master = ENV["ROS_MASTER_URI"].to_s.empty? ? "http://localhost:11311" : ENV["ROS_MASTER_URI"]
   port = master[/:(\d+)\/?\z/, 1] || "11311"
   profile = ENV["PF_MRS_PROFILE"] || "1.0"
+  # what differs between MRS 1.0 and 1.5 comes from the package's one table (perception_formation.mrs_profile)
+  mrs = IO.popen(["/usr/bin/python3", "-m", "perception_formation.mrs_profile", profile, "odometry_topic"], err: [:child, :out], &:read)
+  raise "PF_MRS_PROFILE=#{profile}: #{mrs.strip}" unless $?.success?
+  odom = mrs.strip
   standalone = ENV["PF_STANDALONE"] || "false"
   components = ENV["PF_COMPONENTS"].to_s.empty? ? "" : " components:=\"#{ENV['PF_COMPONENTS']}\""
   setup = ENV["PF_SETUP"].to_s.empty? ? "" : "source #{ENV['PF_SETUP']}; "
   socket = ENV["PF_TMUX_SOCKET"].to_s
-  bag_topics = "-e '/(#{uavs.join('|')})/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*' -x '.*image.*'"
+  bag_topics = "-e '/(#{uavs.join('|')})/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|#{odom})|/stub_sim/.*' -x '.*image.*'"
 %>
 name: <%= ENV["PF_TMUX_SESSION"] || "pf_simulation" %>
 root: ./

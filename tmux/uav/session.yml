@@ -17,8 +17,10 @@
   raise "UAV_NAME=#{uav} is not in PF_UAV_NAMES=#{uavs.join(' ')}" unless uavs.include?(uav)
   uav_list = "[" + uavs.join(",") + "]"
   profile = ENV["PF_MRS_PROFILE"] || "1.0"
-  raise "PF_MRS_PROFILE must be 1.0 or 1.5, got #{profile}" unless ["1.0", "1.5"].include?(profile)
-  odom = profile == "1.0" ? "odometry/odom_main" : "estimation_manager/odom_main"
+  # what differs between MRS 1.0 and 1.5 comes from the package's one table (perception_formation.mrs_profile)
+  mrs = IO.popen(["/usr/bin/python3", "-m", "perception_formation.mrs_profile", profile, "odometry_topic", "run_type", "nimbro_package"], err: [:child, :out], &:read)
+  raise "PF_MRS_PROFILE=#{profile}: #{mrs.strip}" unless $?.success?
+  odom, run_type, nimbro = mrs.split("\n")
   network = ENV["NETWORK_CONFIG"].to_s
   setup = ENV["PF_SETUP"].to_s.empty? ? "" : "source #{ENV['PF_SETUP']}; "
   custom = ENV["PF_CUSTOM_CONFIG"].to_s
@@ -30,14 +32,14 @@ root: ./
 socket_name: <%= socket %>
 <% end %>
 startup_window: commander
-pre_window: <%= setup %>source ../pf_shell_additions.sh; export UAV_NAME=<%= uav %>; export RUN_TYPE=<%= profile == "1.0" ? "uav" : "realworld" %>; export PF_UAV_LIST="<%= uav_list %>"; export NETWORK_CONFIG=<%= network %>
+pre_window: <%= setup %>source ../pf_shell_additions.sh; export UAV_NAME=<%= uav %>; export RUN_TYPE=<%= run_type %>; export PF_UAV_LIST="<%= uav_list %>"; export NETWORK_CONFIG=<%= network %>
 windows:
   - roscore:
       panes:
         - roscore
   - nimbro:
       panes:
-        - pf_wait_for_ros; rosrun <%= profile == "1.0" ? "mrs_uav_general" : "mrs_uav_deployment" %> run_nimbro.py $NETWORK_CONFIG ./nimbro.yaml
+        - pf_wait_for_ros; rosrun <%= nimbro %> run_nimbro.py $NETWORK_CONFIG ./nimbro.yaml
 <% if profile == "1.0" %>
   - sensors:
       panes:

@@ -33,55 +33,46 @@ MEASUREMENT_NOISE = 5.0
 ADDED_NOISE = 1e-3
 
 
-class FusionConfig:
-    """All tunables of the pipeline (the nodelet's parameters map 1:1 onto these); q defaults per mode.
-    measurement_noise is used in centroid_memory mode only, added_noise in object_map mode only."""
+#: every tunable of the pipeline and its default (the nodelet's parameters map 1:1 onto these and take these
+#: defaults); q None = the mode's PROCESS_NOISE. measurement_noise is used in centroid_memory mode only,
+#: added_noise in object_map mode only.
+DEFAULTS = dict(
+    mode=OBJECT_MAP,
+    averaging=INFORMATION,
+    q=None,
+    measurement_noise=MEASUREMENT_NOISE,
+    added_noise=ADDED_NOISE,
+    p0=1.0,
+    memory_size=20,
+    neighbour_timeout=2.0,
+    max_extrapolation=1.0,
+    gate_chi2=16.27,
+    confirm_count=10,
+    confirm_hits=5,
+    confirm_time=1.0,
+    object_process_noise=1e-4,
+    localisation_noise=0.0625,
+    association_noise=0.0025,
+    max_object_height=1.5,
+    tentative_timeout=2.0,
+    min_radius=4.0,
+    radius_scale=0.5,
+)
 
-    def __init__(
-        self,
-        mode=OBJECT_MAP,
-        averaging=INFORMATION,
-        q=None,
-        measurement_noise=MEASUREMENT_NOISE,
-        added_noise=ADDED_NOISE,
-        p0=1.0,
-        memory_size=20,
-        neighbour_timeout=2.0,
-        max_extrapolation=1.0,
-        gate_chi2=16.27,
-        confirm_count=10,
-        confirm_hits=5,
-        confirm_time=1.0,
-        object_process_noise=1e-4,
-        localisation_noise=0.0625,
-        association_noise=0.0025,
-        max_object_height=1.5,
-        tentative_timeout=2.0,
-        min_radius=4.0,
-        radius_scale=0.5,
-    ):
-        if mode not in MODES:
-            raise ValueError("mode must be one of %s, got %r" % (MODES, mode))
-        self.mode = mode
-        self.averaging = averaging
-        self.q = PROCESS_NOISE[mode] if q is None else q
-        self.measurement_noise = measurement_noise
-        self.added_noise = added_noise
-        self.p0 = p0
-        self.memory_size = memory_size
-        self.neighbour_timeout = neighbour_timeout
-        self.max_extrapolation = max_extrapolation
-        self.gate_chi2 = gate_chi2
-        self.confirm_count = confirm_count
-        self.confirm_hits = confirm_hits
-        self.confirm_time = confirm_time
-        self.object_process_noise = object_process_noise
-        self.localisation_noise = localisation_noise
-        self.association_noise = association_noise
-        self.max_object_height = max_object_height
-        self.tentative_timeout = tentative_timeout
-        self.min_radius = min_radius
-        self.radius_scale = radius_scale
+
+class FusionConfig:
+    """All tunables of the pipeline, as attributes: DEFAULTS overridden by the keyword arguments."""
+
+    def __init__(self, **values):
+        unknown = sorted(set(values) - set(DEFAULTS))
+        if unknown:
+            raise TypeError("unknown FusionConfig field(s): %s" % ", ".join(unknown))
+        for name, default in DEFAULTS.items():
+            setattr(self, name, values.get(name, default))
+        if self.mode not in MODES:
+            raise ValueError("mode must be one of %s, got %r" % (MODES, self.mode))
+        if self.q is None:
+            self.q = PROCESS_NOISE[self.mode]
 
 
 class FusedGoal:

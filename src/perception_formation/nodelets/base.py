@@ -80,18 +80,31 @@ class Component:
         """True when a message's frame_id is the shared world frame (see mrs_profile.is_world_frame)."""
         return mrs_profile.is_world_frame(frame_id, self.mrs_profile)
 
-    def load_team(self):
-        """`uav_names` (searched upwards), refused when empty, malformed, duplicated or without the own name."""
+    def load_uav_names(self):
+        """`uav_names` (searched upwards), refused unless a non-empty list of distinct drone names."""
         names = self.global_param("uav_names")
-        if not (isinstance(names, list) and names and all(isinstance(n, str) and n for n in names)):
+        if not (isinstance(names, list) and names and all(isinstance(n, str) and n and "/" not in n for n in names)):
             raise ParamError("parameter uav_names must be a non-empty list of drone names, got %r" % (names,))
         if len(set(names)) != len(names):
             raise ParamError("parameter uav_names lists a drone twice: %r" % (names,))
+        return list(names)
+
+    def load_team(self):
+        """load_uav_names, also refused without the own name (load_identity first)."""
+        names = self.load_uav_names()
         if self.uav_name not in names:
             raise ParamError(
                 "parameter %s = %r (UAV_NAME) is not in uav_names %r" % (self.private("uav_name"), self.uav_name, names)
             )
-        return list(names)
+        return names
+
+    def subscribe_to_others(self, topic, msg_class, callback, queue_size=1):
+        """One subscriber to /<other>/<topic> per other drone of self.uav_names; callback(msg, other's name)."""
+        return [
+            rospy.Subscriber("/%s/%s" % (other, topic), msg_class, callback, callback_args=other, queue_size=queue_size)
+            for other in self.uav_names
+            if other != self.uav_name
+        ]
 
     # -- life cycle --------------------------------------------------------------------------------------------
     def initialize(self):

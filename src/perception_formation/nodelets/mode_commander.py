@@ -90,16 +90,8 @@ class ModeCommander(Component):
     default_name = "mode_commander"
 
     def initialize(self):
-        uav_names = self.global_param("uav_names")
-        if not (
-            isinstance(uav_names, list)
-            and uav_names
-            and all(isinstance(n, str) and n and "/" not in n for n in uav_names)
-            and len(set(uav_names)) == len(uav_names)
-        ):
-            raise ParamError("parameter uav_names must be a non-empty list of distinct drone names, got %r" % uav_names)
+        self.uav_names = self.load_uav_names()
         own_default = os.environ.get("UAV_NAME") or self.namespace.strip("/").split("/")[0]
-        self.uav_names = list(uav_names)
         # empty = no own drone (ground station): `q` then stops nothing
         values = self.params(
             (

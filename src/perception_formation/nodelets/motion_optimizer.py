@@ -106,17 +106,7 @@ class MotionOptimizer(MotionCommands, Component):
             rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self._on_detections, queue_size=1),
             rospy.Subscriber(self.relative("sens_fuse/estimate"), CentroidEstimate, self._on_estimate, queue_size=1),
         ]
-        for other in self.uav_names:
-            if other != self.uav_name:
-                self.subscribers.append(
-                    rospy.Subscriber(
-                        "/%s/motion_optimizer/claim" % other,
-                        FormationClaim,
-                        self._on_claim,
-                        callback_args=other,
-                        queue_size=1,
-                    )
-                )
+        self.subscribers += self.subscribe_to_others("motion_optimizer/claim", FormationClaim, self._on_claim)
         self.timers = [
             rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._on_control_timer),
             rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._on_state_timer),

@@ -12,18 +12,11 @@ import rospy
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import MarkerArray
 
-from perception_formation.fusion.centroid_fusion import (
-    ADDED_NOISE,
-    MEASUREMENT_NOISE,
-    MODES,
-    OBJECT_MAP,
-    PROCESS_NOISE,
-    CentroidFusion,
-    FusionConfig,
-)
+from perception_formation.fusion.centroid_fusion import DEFAULTS as FUSION_DEFAULTS
+from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, CentroidFusion, FusionConfig
 from perception_formation.fusion.ellipsoid import confidence_scale
 from perception_formation.fusion.input_validation import ClockWatch, StampPolicy, all_finite, is_covariance
-from perception_formation.fusion.network_filter import AVERAGINGS, INFORMATION, SharedEstimate
+from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
 from perception_formation.nodelets import markers as mk
@@ -32,55 +25,46 @@ from perception_formation.params import Param, Rule, at_least, nonnegative, one_
 
 _WARN_PERIOD = 5.0
 
-#: parameter -> FusionConfig field (the parameters map 1:1 onto the core's tunables)
-CONFIG_FIELDS = {
-    "mode": "mode",
-    "averaging": "averaging",
-    "kalman/q": "q",
-    "kalman/p0": "p0",
-    "centroid_memory/measurement_noise": "measurement_noise",
-    "memory_size": "memory_size",
-    "neighbour_timeout": "neighbour_timeout",
-    "gate/chi2": "gate_chi2",
-    "gate/confirm_count": "confirm_count",
-    "object_map/added_noise": "added_noise",
-    "object_map/confirm_hits": "confirm_hits",
-    "object_map/confirm_time": "confirm_time",
-    "object_map/process_noise": "object_process_noise",
-    "object_map/tentative_timeout": "tentative_timeout",
-    "object_map/localisation_noise": "localisation_noise",
-    "object_map/association_noise": "association_noise",
-    "max_object_height": "max_object_height",
-    "formation/min_radius": "min_radius",
-    "formation/radius_scale": "radius_scale",
-}
+
+class _Tunable(Param):
+    """A parameter that is one FusionConfig field, with the core's default (the parameters map 1:1 onto these)."""
+
+    __slots__ = ("field",)
+
+    def __init__(self, name, field, kind, rule=None, default=None):
+        Param.__init__(self, name, kind, FUSION_DEFAULTS[field] if default is None else default, rule)
+        self.field = field
+
+
 PARAMS = (
-    Param("mode", str, OBJECT_MAP, one_of(MODES)),
-    Param("averaging", str, INFORMATION, one_of(AVERAGINGS)),
-    Param("ageing_timeout", float, 1.0, positive("[s]")),
-    Param("neighbour_timeout", float, 2.0, positive("[s]")),
-    Param("kalman/q", float, lambda v: PROCESS_NOISE[v["mode"]], positive("[m^2 per step]")),
-    Param("kalman/p0", float, 1.0, positive()),
-    Param("centroid_memory/measurement_noise", float, MEASUREMENT_NOISE, positive("[m^2]")),
-    Param("memory_size", int, 20, at_least(1)),
-    Param("gate/chi2", float, 16.27, positive("(squared Mahalanobis distance, 3 dof)")),
-    Param("gate/confirm_count", int, 10, at_least(1)),
-    Param("object_map/added_noise", float, ADDED_NOISE, positive("[m^2]")),
-    Param("object_map/confirm_hits", int, 5, at_least(1)),
-    Param("object_map/confirm_time", float, 1.0, nonnegative("[s]")),
-    Param("object_map/process_noise", float, 1e-4, nonnegative("[m^2/s]")),
-    Param("object_map/tentative_timeout", float, 2.0, positive("[s]")),
-    Param("object_map/localisation_noise", float, 0.0625, nonnegative("[m^2]")),
-    Param("object_map/association_noise", float, 0.0025, nonnegative("[m^2]")),
-    Param("max_object_height", float, 1.5, positive("[m] above the world origin")),
-    Param("formation/min_radius", float, 4.0, positive("[m]")),
-    Param("formation/radius_scale", float, 0.5, nonnegative()),
+    _Tunable("mode", "mode", str, one_of(MODES)),
+    _Tunable("averaging", "averaging", str, one_of(AVERAGINGS)),
+    Param("ageing_timeout", float, FUSION_DEFAULTS["max_extrapolation"], positive("[s]")),
+    _Tunable("neighbour_timeout", "neighbour_timeout", float, positive("[s]")),
+    _Tunable("kalman/q", "q", float, positive("[m^2 per step]"), lambda v: PROCESS_NOISE[v["mode"]]),
+    _Tunable("kalman/p0", "p0", float, positive()),
+    _Tunable("centroid_memory/measurement_noise", "measurement_noise", float, positive("[m^2]")),
+    _Tunable("memory_size", "memory_size", int, at_least(1)),
+    _Tunable("gate/chi2", "gate_chi2", float, positive("(squared Mahalanobis distance, 3 dof)")),
+    _Tunable("gate/confirm_count", "confirm_count", int, at_least(1)),
+    _Tunable("object_map/added_noise", "added_noise", float, positive("[m^2]")),
+    _Tunable("object_map/confirm_hits", "confirm_hits", int, at_least(1)),
+    _Tunable("object_map/confirm_time", "confirm_time", float, nonnegative("[s]")),
+    _Tunable("object_map/process_noise", "object_process_noise", float, nonnegative("[m^2/s]")),
+    _Tunable("object_map/tentative_timeout", "tentative_timeout", float, positive("[s]")),
+    _Tunable("object_map/localisation_noise", "localisation_noise", float, nonnegative("[m^2]")),
+    _Tunable("object_map/association_noise", "association_noise", float, nonnegative("[m^2]")),
+    _Tunable("max_object_height", "max_object_height", float, positive("[m] above the world origin")),
+    _Tunable("formation/min_radius", "min_radius", float, positive("[m]")),
+    _Tunable("formation/radius_scale", "radius_scale", float, nonnegative()),
     Param("rate/publish", float, 10.0, positive("[Hz]")),
     Param("marker_confidence", float, 0.95, Rule(lambda c, _: 0 < c < 1, "in (0, 1)")),
     Param("input/max_future", float, 0.5, nonnegative("[s]")),
     Param("input/max_age", float, 2.0, positive("[s]")),
     Param("input/clock_jump", float, 1.0, nonnegative("[s]")),
 )
+#: parameter -> FusionConfig field
+CONFIG_FIELDS = {p.name: p.field for p in PARAMS if isinstance(p, _Tunable)}
 
 
 def estimate_from_msg(msg):
@@ -144,17 +128,9 @@ class SensFuse(Component):
         self.subs = [
             rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self.on_detections, queue_size=1)
         ]
-        for other in self.uav_names:
-            if other != self.uav_name:
-                self.subs.append(
-                    rospy.Subscriber(
-                        "/%s/sens_fuse/estimate" % other,
-                        CentroidEstimate,
-                        self.on_estimate,
-                        callback_args=other,
-                        queue_size=len(self.uav_names),
-                    )
-                )
+        self.subs += self.subscribe_to_others(
+            "sens_fuse/estimate", CentroidEstimate, self.on_estimate, queue_size=len(self.uav_names)
+        )
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.on_timer)
         rospy.loginfo(
             "[%s] mode %s, averaging %s, drones %s, world frame %s",

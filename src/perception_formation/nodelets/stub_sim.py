@@ -114,14 +114,7 @@ class StubSim(Component):
     default_name = "stub_sim"
 
     def initialize(self):
-        uav_names = self.global_param("uav_names")
-        if not (
-            isinstance(uav_names, list)
-            and uav_names
-            and all(isinstance(n, str) and n for n in uav_names)
-            and len(set(uav_names)) == len(uav_names)
-        ):
-            raise ParamError("parameter uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
+        uav_names = self.load_uav_names()
         world_name = self.param("world", kind=str, why="a world yaml path or a name in config/worlds")
         try:
             self.world = load_world(resolve_world_path(world_name, _worlds_dir()))

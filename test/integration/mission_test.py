@@ -10,7 +10,7 @@ import unittest
 import rospy
 import rostest
 
-from perception_formation.tools import mission
+from perception_formation.tools import mission_cli as mission
 
 WORLD = None  # from the .test file's args
 

@@ -100,7 +100,14 @@ def test_reference_violations_counts_outside_and_nonfinite_separately():
     refs = [[0, 0, 3], [11, 0, 3], [0, 0, 9], [float("nan"), 0, 3], [0, float("inf"), 3], [9.9, 9.9, 0.5]]
     assert metrics.reference_violations(refs, area) == (2, 2)
     assert metrics.reference_violations(refs, None) == (None, 2)
-    assert metrics.reference_violations([], area) == (0, 0)
+
+
+def test_no_references_is_said_and_not_counted_as_zero():
+    area = SafetyArea([[-10, -10], [10, -10], [10, 10], [-10, 10]], 0.5, 8.0)
+    for safety_area in (area, None):
+        outside, nonfinite = metrics.reference_violations([], safety_area)
+        assert outside == nonfinite == "no references"
+        assert outside != 0
 
 
 def test_latency_percentiles_skip_zero_stamps():

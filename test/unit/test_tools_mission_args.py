@@ -5,7 +5,7 @@ import os
 import pytest
 
 from perception_formation.sim.world import load_world
-from perception_formation.tools.mission import WORLDS_DIR, parse_args, sim_fault_params, world_summary
+from perception_formation.tools.mission_cli import WORLDS_DIR, parse_args, sim_fault_params, world_summary
 
 
 def test_defaults_fly_the_thesis_mission():

@@ -142,12 +142,19 @@ def first_detection_time(times, counts, t_reference):
     return float(times[mask].min() - (t_reference if t_reference is not None else 0.0))
 
 
+#: What the reference counts are when the bag holds no reference at all: a count of 0 would claim a clean record.
+NO_REFERENCES = "no references"
+
+
 def reference_violations(points, safety_area):
     """(outside, nonfinite): finite references outside the safety area, references with a NaN/inf coordinate.
 
-    `safety_area` is a perception_formation.safety_area.SafetyArea or None (then outside is None).
+    `safety_area` is a perception_formation.safety_area.SafetyArea or None (then outside is None). Without any
+    reference both are NO_REFERENCES: nothing was checked, which is not the same as nothing wrong.
     """
     points = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(points) == 0:
+        return NO_REFERENCES, NO_REFERENCES
     finite = np.all(np.isfinite(points), axis=1)
     nonfinite = int(np.count_nonzero(~finite))
     if safety_area is None:

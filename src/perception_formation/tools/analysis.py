@@ -1,0 +1,228 @@
+"""The mission's analysis: phases from the events, and every metric and series of the report, from a BagData.
+
+Bag data in (see `bag`), numbers out: the formulas live in `metrics`, this module chooses what they are applied
+to (which drones, which time window, which ground truth) and names the results as metrics.json has them.
+"""
+
+import os
+
+import numpy as np
+
+from perception_formation.safety_area import SafetyArea
+from perception_formation.tools import metrics
+from perception_formation.tools.bag import TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, world_objects
+
+#: Safety distance [m] when neither the command line nor the start event gives one.
+DEFAULT_SAFETY_DISTANCE = 1.5
+
+#: MotionState.MODE_FORM_FORMATION (msg/MotionState.msg), without importing the built message.
+MODE_FORM_FORMATION = 1
+
+
+class Timeline:
+    """Phases and key instants of the mission from its events (with fall-backs when events are missing)."""
+
+    def __init__(self, data):
+        self.start = next((e for e in data.events if e.get("event") == "start"), {})
+        self.result = next((e for e in reversed(data.events) if e.get("event") == "result"), {})
+        self.phases = [(e.get("phase"), float(e["time"])) for e in data.events if e.get("event") == "phase"]
+        self.bag_start, self.bag_end = data.bag_start, data.bag_end
+
+        self.command, self.command_source = self._event_time(data, "form_formation_command"), "event"
+        if self.command is None:
+            self.command, self.command_source = self.phase_start("form_formation"), "phase form_formation"
+        if self.command is None:
+            self.command, self.command_source = _first_mode_switch(data), "first MotionState in form-formation mode"
+        if self.command is None:
+            self.command_source = "none"
+
+        self.hold_start = self._event_time(data, "hold_start")
+        self.hold_end = self._event_time(data, "hold_end")
+        if self.hold_start is None:
+            self.hold_start = self.phase_start("hold")
+        if self.hold_end is None and self.hold_start is not None:
+            self.hold_end = self.phase_end("hold")
+
+        search = self.phase_start("search")
+        self.detection_reference = search if search is not None else self.bag_start
+        self.detection_reference_name = "search phase start" if search is not None else "bag start (no search phase)"
+        self.flight_start = search
+        self.flight_end = self.phase_start("land")
+
+    @staticmethod
+    def _event_time(data, name):
+        times = [float(e["time"]) for e in data.events if e.get("event") == name and "time" in e]
+        return times[0] if times else None
+
+    def phase_start(self, name):
+        return next((t for p, t in self.phases if p == name), None)
+
+    def phase_end(self, name):
+        """Start of the phase after `name`, or the bag end."""
+        for i, (p, _) in enumerate(self.phases):
+            if p == name:
+                return self.phases[i + 1][1] if i + 1 < len(self.phases) else self.bag_end
+        return None
+
+
+def _first_mode_switch(data):
+    times = [t for rec in data.drones.values() for t, m in zip(rec.state_t, rec.state_mode) if m == MODE_FORM_FORMATION]
+    return min(times) if times else None
+
+
+def _safety_area(start, world):
+    """SafetyArea from the start event, the simulator's world description or the world file; None without any."""
+    area = start.get("safety_area") or world.get("safety_area")
+    try:
+        if isinstance(area, dict) and "polygon" in area:
+            lo = area.get("min_z", area.get("min_height"))
+            hi = area.get("max_z", area.get("max_height"))
+            return SafetyArea(area["polygon"], float(lo), float(hi))
+        if start.get("world_file") and os.path.exists(start["world_file"]):
+            from perception_formation.sim.world import load_world
+
+            return load_world(start["world_file"]).safety_area
+    except (ValueError, TypeError, KeyError):
+        return None
+    return None
+
+
+def _true_objects(data, start):
+    """(objects, source): the detectable objects from the start event, else the simulator's ground truth."""
+    objects = start.get("detectable_objects")
+    if objects:
+        return objects, "start event"
+    if world_objects(data.world):
+        return world_objects(data.world), TRUTH_WORLD_TOPIC
+    if data.truth_objects:
+        return data.truth_objects, TRUTH_OBJECTS_TOPIC
+    return [], "none"
+
+
+class Analysis:
+    """All metrics and the series the figures draw."""
+
+    def __init__(self, data, safety_distance=None):
+        self.data = data
+        self.timeline = tl = Timeline(data)
+        start = tl.start
+        listed = start.get("uavs") or data.world.get("uav_names") or []
+        names = [u for u in listed if u in data.drones] or sorted(n for n, r in data.drones.items() if r.odom_t)
+        self.uavs = names
+        self.safety_distance = (
+            safety_distance
+            if safety_distance is not None
+            else float(start.get("safety_distance", DEFAULT_SAFETY_DISTANCE))
+        )
+        self.safety_area = _safety_area(start, data.world)
+        self.true_objects, self.truth_source = _true_objects(data, start)
+        if start.get("true_centroid") is not None:
+            self.true_centroid = [float(v) for v in start["true_centroid"][:2]]
+        else:
+            self.true_centroid = metrics.mean_point([o["position"] for o in self.true_objects])
+
+        recs = {u: data.drones[u] for u in names}
+        self.paths = {u: metrics.Track(r.odom_t, r.odom_p) for u, r in recs.items()}
+        self.valid_est = {}
+        for u, r in recs.items():
+            idx = [i for i, v in enumerate(r.est_valid) if v]
+            self.valid_est[u] = idx
+        self.est_tracks = {
+            u: metrics.Track([recs[u].est_t[i] for i in idx], [recs[u].est_p[i] for i in idx])
+            for u, idx in self.valid_est.items()
+        }
+        self.slot_tracks = {
+            u: metrics.Track(
+                [t for t, i in zip(r.claim_t, r.claim_index) if i >= 0],
+                [p for p, i in zip(r.claim_slot, r.claim_index) if i >= 0],
+            )
+            for u, r in recs.items()
+        }
+        self.grid = metrics.time_grid(list(self.paths.values()))
+        self.m = self._compute(recs)
+
+    def _compute(self, recs):
+        tl, grid = self.timeline, self.grid
+        m = {
+            "uavs": self.uavs,
+            "world": tl.start.get("world"),
+            "seed": tl.start.get("seed"),
+            "mission_success": tl.result.get("mission_success"),
+            "result_reason": tl.result.get("reason"),
+            "true_centroid": self.true_centroid,
+            "truth_source": self.truth_source,
+        }
+
+        finals = {u: recs[u].est_p[idx[-1]] for u, idx in self.valid_est.items() if idx}
+        m["estimated_centroid"] = metrics.mean_point(list(finals.values()))
+        m["centroid_error_m"] = metrics.planar_error(m["estimated_centroid"], self.true_centroid)
+
+        det_t = [t for r in recs.values() for t in r.det_t]
+        det_n = [n for r in recs.values() for n in r.det_count]
+        m["time_to_first_detection_s"] = metrics.first_detection_time(det_t, det_n, tl.detection_reference)
+        m["time_to_first_detection_from"] = tl.detection_reference_name
+
+        self.slot_err = {u: metrics.slot_errors(self.paths[u], self.slot_tracks[u], grid) for u in self.uavs}
+        m["form_formation_command_time_s"] = tl.command
+        m["form_formation_command_source"] = tl.command_source
+        m["time_to_formation_s"] = metrics.time_to_formation(grid, self.slot_err, tl.command)
+        m["hold_window_s"] = [tl.hold_start, tl.hold_end]
+        m["formation_rms_error_m"] = metrics.rms_in_window(grid, self.slot_err, tl.hold_start, tl.hold_end)
+
+        flight_grid = metrics.time_grid(list(self.paths.values()), tl.flight_start, tl.flight_end)
+        self.flight_grid = flight_grid
+        self.pairs = metrics.pairwise_distances(self.paths, flight_grid)
+        d_min, pair, t_min = metrics.min_pairwise_distance(self.pairs, flight_grid)
+        m["min_pairwise_distance_m"] = d_min
+        m["min_pairwise_pair"] = pair
+        m["min_pairwise_time_s"] = t_min
+        m["min_pairwise_window"] = "search phase start .. land phase start" if tl.flight_start else "whole bag"
+        m["safety_distance_m"] = self.safety_distance
+
+        refs = [p for r in recs.values() for p in r.ref_p]
+        m["references_total"] = len(refs)
+        m["references_outside_safety_area"], m["nonfinite_references"] = metrics.reference_violations(
+            refs, self.safety_area
+        )
+        traces = [
+            metrics.position_covariance_trace(recs[u].est_cov[idx[-1]]) for u, idx in self.valid_est.items() if idx
+        ]
+        m["fused_position_cov_trace_m2"] = float(np.mean(traces)) if traces else None
+        m["achieved_real_time_factor"] = tl.result.get("achieved_real_time_factor", self.data.last_rtf)
+        m["wall_duration_s"] = tl.result.get("wall_duration_s")
+        m["sim_duration_s"] = tl.result.get("sim_duration_s")
+        m["e2e_latency_ms"] = metrics.latency_percentiles_ms(
+            [t for r in recs.values() for t in r.ref_receive_t], [s for r in recs.values() for s in r.ref_stamp]
+        )
+        m["collisions"] = len(self.data.collisions)
+        m["collision_events"] = self.data.collisions
+
+        self.centroid_err = {}
+        if self.true_centroid is not None:
+            for u in self.uavs:
+                tr = self.est_tracks[u]
+                self.centroid_err[u] = (tr.t, metrics.horizontal_distance(tr.p, np.array([self.true_centroid])))
+        m["centroid_error_over_time"] = {u: metrics.series_summary(t, e) for u, (t, e) in self.centroid_err.items()}
+        self.distance_to_estimate = {
+            u: metrics.horizontal_distance(self.paths[u].interpolate(grid), self.est_tracks[u].hold(grid))
+            for u in self.uavs
+            if len(self.est_tracks[u]) and len(grid)
+        }
+
+        per_uav = {}
+        for u in self.uavs:
+            r, idx = recs[u], self.valid_est[u]
+            final_err = self.slot_err[u][np.isfinite(self.slot_err[u])]
+            per_uav[u] = {
+                "final_slot_error_m": float(final_err[-1]) if len(final_err) else None,
+                "final_slot_index": int(r.claim_index[-1]) if r.claim_index else None,
+                "detection_frames": len(r.det_t),
+                "detection_frames_with_objects": int(sum(1 for n in r.det_count if n > 0)),
+                "detections": int(sum(r.det_count)),
+                "references": len(r.ref_p),
+                "final_estimate": r.est_p[idx[-1]] if idx else None,
+                "final_position_cov_trace_m2": metrics.position_covariance_trace(r.est_cov[idx[-1]]) if idx else None,
+                "e2e_latency_ms": metrics.latency_percentiles_ms(r.ref_receive_t, r.ref_stamp),
+            }
+        m["per_uav"] = per_uav
+        return m

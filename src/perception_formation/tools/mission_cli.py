@@ -1,0 +1,197 @@
+"""The mission: take off, search, find the objects, form the formation around them, hold it, land, report.
+
+By default it starts its own roscore, stub simulator and drone stacks (simulation.launch) on a free port; with
+--attach it drives an already running system (the rostest and tmux sessions do that). Everything is recorded into
+`<out>/mission.bag`, from which the report (report.md, metrics.json, figures) is generated. Exit code 0 when the
+mission succeeded and its report was written, 1 otherwise; 2 for a bad option.
+"""
+
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+from perception_formation.sim.world import load_world, resolve_world_path
+from perception_formation.tools.analysis import DEFAULT_SAFETY_DISTANCE
+from perception_formation.tools.bag import mission_topics
+from perception_formation.tools.launcher import BagRecorder, SystemLauncher
+
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+WORLDS_DIR = os.path.join(PACKAGE_DIR, "config", "worlds")
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="mission", description=__doc__.splitlines()[0])
+    parser.add_argument("--uavs", nargs="+", default=["uav1", "uav2", "uav3"], help="drone names (any number)")
+    parser.add_argument("--world", default="grass_plane_color_boxes", help="world name or YAML path")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--rtf", type=float, default=1.0, help="real-time factor of the simulation")
+    parser.add_argument("--duration", type=float, default=600.0, help="maximum simulated mission time [s]")
+    parser.add_argument(
+        "--search-radius",
+        type=float,
+        default=6.0,
+        help="largest radius [m] of the searching circle before the search gives up",
+    )
+    parser.add_argument("--initial-search-radius", type=float, default=2.0)
+    parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")
+    parser.add_argument(
+        "--centroid-lap-radius", type=float, default=4.0, help="[m] radius of the final laps around the fused centroid"
+    )
+    parser.add_argument(
+        "--search-speed",
+        type=float,
+        default=0.444,
+        help="[m/s] of the searching circle's virtual point when the mission starts the system "
+        "(0.444: the thesis' field experiments; the optimiser's own default is 0.222)",
+    )
+    parser.add_argument("--hold", type=float, default=20.0, help="time [s] the formation is held before landing")
+    parser.add_argument("--formation-timeout", type=float, default=60.0)
+    parser.add_argument("--slot-tolerance", type=float, default=0.5, help="[m] a drone within this holds its slot")
+    parser.add_argument("--out", default=os.path.join(os.getcwd(), "output", "mission"))
+    parser.add_argument("--attach", action="store_true", help="drive a running system instead of starting one")
+    parser.add_argument("--mrs-profile", default="1.0", choices=["1.0", "1.5"])
+    parser.add_argument("--false-positive", metavar="UAV", help="fault: a coloured object hangs before UAV's camera")
+    parser.add_argument("--camera-stop", metavar="UAV:T", help="fault: UAV's camera stops publishing at sim time T")
+    parser.add_argument("--drone-fail", metavar="UAV:T", help="fault: UAV fails (stops responding) at sim time T")
+    parser.add_argument("--no-report", action="store_true")
+    args = parser.parse_args(argv)
+    if len(set(args.uavs)) != len(args.uavs) or not args.uavs:
+        parser.error("--uavs must list distinct drone names")
+    if not args.search_speed > 0:
+        parser.error("--search-speed must be > 0")
+    if not args.centroid_lap_radius >= 1.0:
+        parser.error("--centroid-lap-radius must be >= 1")
+    if not args.search_step > 0:
+        parser.error("--search-step must be > 0")
+    if not (args.rtf > 0 and math.isfinite(args.rtf)):
+        parser.error("--rtf must be > 0")
+    if args.search_radius < args.initial_search_radius or args.initial_search_radius < 1.0:
+        parser.error("--search-radius must be >= --initial-search-radius >= 1")
+    for option in ("camera_stop", "drone_fail"):
+        value = getattr(args, option)
+        if value is not None:
+            uav, _, t = value.partition(":")
+            try:
+                setattr(args, option, (uav, float(t)))
+            except ValueError:
+                parser.error("--%s takes UAV:T, got %r" % (option.replace("_", "-"), value))
+            if uav not in args.uavs:
+                parser.error("--%s names %r, which is not in --uavs" % (option.replace("_", "-"), uav))
+    if args.false_positive is not None and args.false_positive not in args.uavs:
+        parser.error("--false-positive names %r, which is not in --uavs" % args.false_positive)
+    return args
+
+
+def sim_fault_params(args):
+    """Stub-simulator fault parameters for the command-line fault options."""
+    params = {}
+    if args.false_positive:
+        params["fault/false_positive_uav"] = args.false_positive
+    if args.camera_stop:
+        params["fault/camera_stop_uav"], params["fault/camera_stop_time"] = args.camera_stop
+    if args.drone_fail:
+        params["fault/drone_fail_uav"], params["fault/drone_fail_time"] = args.drone_fail
+    return params
+
+
+def world_summary(world, world_file):
+    """The ground truth the start event announces: detectable objects, their centroid, the safety area."""
+    detectable = world.detectable_objects()
+    positions = np.array([o.position for o, _ in detectable]).reshape(-1, 3)
+    centroid = positions[:, :2].mean(axis=0).tolist() if len(positions) else [math.nan, math.nan]
+    return {
+        "world": world.name,
+        "world_file": os.path.abspath(world_file),
+        "true_centroid": centroid,
+        "detectable_objects": [{"color": c, "position": list(map(float, o.position))} for o, c in detectable],
+        "safety_area": {
+            "polygon": world.safety_area.polygon.tolist(),
+            "min_z": world.safety_area.min_z,
+            "max_z": world.safety_area.max_z,
+        },
+    }
+
+
+def launch_configuration(args):
+    """(launch arguments, configs) of simulation.launch for the command line (see launcher.SystemLauncher)."""
+    launch_args = {
+        "uav_names": "[%s]" % ",".join(args.uavs),
+        "world": args.world,
+        "rtf": args.rtf,
+        "seed": "%d" % args.seed,
+        "mrs_profile": args.mrs_profile,
+    }
+    configs = {
+        "sim_config": ("sim_faults.yaml", sim_fault_params(args)),
+        "custom_config": (
+            "team_config.yaml",
+            {"motion_optimizer": {"search_circle": {"linear_speed": args.search_speed}}},
+        ),
+    }
+    return launch_args, configs
+
+
+def main(argv=None):
+    """Run the mission (and its report); the exit code."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    out_dir = os.path.abspath(args.out)
+    os.makedirs(out_dir, exist_ok=True)
+    world_file = resolve_world_path(args.world, WORLDS_DIR)
+    world = load_world(world_file)
+    bag_path = os.path.join(out_dir, "mission.bag")
+
+    launcher = None
+    if not args.attach:
+        launcher = SystemLauncher(out_dir, "perception_formation", "simulation.launch", *launch_configuration(args))
+    recorder = None
+    success = False
+    try:
+        if launcher:
+            launcher.start()
+            launcher.wait_for_sim_time(timeout=60.0)
+        import rospy
+
+        from perception_formation.tools.mission import Mission
+
+        rospy.init_node("mission", anonymous=False, disable_signals=True)
+        recorder = BagRecorder(bag_path, mission_topics(args.uavs, args.mrs_profile))
+        mission = Mission(args)
+        mission.connect(timeout=120.0)
+        recorder.start()
+        mission.wait_for_recorder(timeout=15.0)
+        safety_distance = rospy.get_param(
+            "/%s/motion_optimizer/safety_distance" % args.uavs[0], DEFAULT_SAFETY_DISTANCE
+        )
+        mission.emit(
+            "start",
+            uavs=args.uavs,
+            seed=args.seed,
+            rtf=args.rtf,
+            safety_distance=safety_distance,
+            wall_time=time.time(),
+            **world_summary(world, world_file),
+        )
+        success = mission.run()
+        print("[mission] %s: %s" % ("SUCCESS" if success else "FAILED", mission.result_reason or "ok"), flush=True)
+    finally:
+        if recorder:
+            recorder.stop()
+        if launcher:
+            launcher.stop()
+    if not args.no_report:
+        from perception_formation.tools import report
+
+        if report.main([bag_path, out_dir]) == 0:
+            print("[mission] report: %s" % os.path.join(out_dir, "report.md"), flush=True)
+        else:
+            print("[mission] no report could be made from %s" % bag_path, flush=True)
+            success = False
+    return 0 if success else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""What the mission knows of the team: each drone's latest odometry, estimate and claim, and what they agree on.
+
+Filled from rospy callbacks (any thread) and read by the mission's state machine; it only reads message fields, so
+it is tested with plain stand-ins for the messages.
+"""
+
+import math
+import threading
+
+import numpy as np
+
+#: [m] the drones' fused centroids agree when each lies within this of their mean.
+AGREEMENT_RADIUS_M = 0.3
+
+
+class TeamView:
+    """The latest odometry, fused estimate and formation claim of every drone."""
+
+    def __init__(self, uavs):
+        self.uavs = list(uavs)
+        self.lock = threading.Lock()
+        self.position = {}
+        self.estimate = {}
+        self.claim = {}
+
+    def on_odometry(self, uav, msg):
+        p = msg.pose.pose.position
+        with self.lock:
+            self.position[uav] = np.array([p.x, p.y, p.z])
+
+    def on_estimate(self, uav, msg):
+        with self.lock:
+            self.estimate[uav] = msg
+
+    def on_claim(self, uav, msg):
+        with self.lock:
+            self.claim[uav] = msg
+
+    def missing_odometry(self):
+        """The drones no odometry has come from yet."""
+        with self.lock:
+            return [u for u in self.uavs if u not in self.position]
+
+    def heights(self):
+        """Latest height [m] of each drone with odometry."""
+        with self.lock:
+            return [float(p[2]) for p in self.position.values()]
+
+    def slot_errors(self):
+        """Horizontal distance of each drone to the slot it claims (None when unknown)."""
+        errors = {}
+        with self.lock:
+            for uav in self.uavs:
+                claim, pos = self.claim.get(uav), self.position.get(uav)
+                if claim is None or pos is None or claim.slot_index < 0:
+                    errors[uav] = None
+                    continue
+                errors[uav] = math.hypot(pos[0] - claim.slot_position.x, pos[1] - claim.slot_position.y)
+        return errors
+
+    def all_in_slots(self, tolerance):
+        """Every drone within `tolerance` [m] of its claimed slot."""
+        return all(e is not None and e < tolerance for e in self.slot_errors().values())
+
+    def estimates(self):
+        with self.lock:
+            return dict(self.estimate)
+
+    def agreed_estimate(self):
+        """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree. An ageing
+        estimate counts: the objects are static, and nobody seeing one at the moment does not make it wrong."""
+        estimates = self.estimates()
+        if len(estimates) < len(self.uavs) or not all(e.valid for e in estimates.values()):
+            return None
+        points = np.array([[e.position.x, e.position.y] for e in estimates.values()])
+        centre = points.mean(axis=0)
+        if float(np.max(np.linalg.norm(points - centre, axis=1))) > AGREEMENT_RADIUS_M:
+            return None
+        return centre, min(e.num_objects for e in estimates.values())
+
+    def objects_known(self):
+        """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""
+        estimates = self.estimates()
+        if len(estimates) < len(self.uavs):
+            return 0
+        return min(e.num_objects if e.valid else 0 for e in estimates.values())
+
+    def progress(self):
+        """One line: each drone's object count ('-' without a valid estimate) and distance to its slot."""
+        errors = self.slot_errors()
+        estimates = self.estimates()
+        objects = ",".join(
+            str(estimates[u].num_objects) if u in estimates and estimates[u].valid else "-" for u in self.uavs
+        )
+        slots = " ".join("%s:%s" % (u, "-" if errors[u] is None else "%.2fm" % errors[u]) for u in self.uavs)
+        return "objects[%s] slot distance %s" % (objects, slots)

@@ -107,7 +107,6 @@ def test_no_references_is_said_and_not_counted_as_zero():
     for safety_area in (area, None):
         outside, nonfinite = metrics.reference_violations([], safety_area)
         assert outside == nonfinite == "no references"
-        assert outside != 0
 
 
 def test_latency_percentiles_skip_zero_stamps():

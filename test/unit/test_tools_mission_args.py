@@ -1,11 +1,19 @@
 """The mission runner's command line and the ground truth it announces (the ROS-free parts of tools/mission.py)."""
 
 import os
+import subprocess
+import sys
 
 import pytest
 
 from perception_formation.sim.world import load_world
-from perception_formation.tools.mission_cli import WORLDS_DIR, parse_args, sim_fault_params, world_summary
+from perception_formation.tools.mission_cli import (
+    WORLDS_DIR,
+    launch_configuration,
+    parse_args,
+    sim_fault_params,
+    world_summary,
+)
 
 
 def test_defaults_fly_the_thesis_mission():
@@ -52,3 +60,43 @@ def test_world_summary_is_the_centroid_of_the_detectable_objects():
     assert len(summary["detectable_objects"]) == 10  # dark red (V 191 < 200) is invisible to the red range
     assert summary["true_centroid"] == pytest.approx([6.0, 5.7])
     assert summary["safety_area"]["min_z"] == 0.5
+
+
+def test_the_launch_configuration_carries_every_option():
+    args = parse_args(
+        ["--uavs", "a", "b", "--world", "test_2", "--rtf", "0.5", "--seed", "4", "--mrs-profile", "1.5"]
+        + ["--search-speed", "0.3", "--drone-fail", "b:12"]
+    )
+    launch_args, configs = launch_configuration(args)
+    assert launch_args == {"uav_names": "[a,b]", "world": "test_2", "rtf": 0.5, "seed": "4", "mrs_profile": "1.5"}
+    assert configs["sim_config"] == (
+        "sim_faults.yaml",
+        {"fault/drone_fail_uav": "b", "fault/drone_fail_time": 12.0},
+    )
+    assert configs["custom_config"] == (
+        "team_config.yaml",
+        {"motion_optimizer": {"search_circle": {"linear_speed": 0.3}}},
+    )
+
+
+@pytest.mark.parametrize(
+    "argv", [["--search-speed", "0"], ["--centroid-lap-radius", "0.5"], ["--mrs-profile", "2.0"], ["--rtf", "nan"]]
+)
+def test_more_bad_options_are_refused(argv):
+    with pytest.raises(SystemExit) as exit_info:
+        parse_args(argv)
+    assert exit_info.value.code == 2
+
+
+def test_the_command_lines_import_no_ros():
+    # They must parse (and --help work) without ROS: rospy, rosbag and the state machine are imported late.
+    src = os.path.join(os.path.dirname(__file__), "..", "..", "src")
+    check = (
+        "import sys; import perception_formation.tools.mission_cli, perception_formation.tools.report; "
+        "ros = ('rospy', 'rosbag', 'rosgraph', 'perception_formation.tools.mission'); "
+        "loaded = [m for m in ros if m in sys.modules]; "
+        "assert not loaded, loaded"
+    )
+    env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
+    proc = subprocess.run([sys.executable, "-c", check], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    assert proc.returncode == 0, proc.stdout.decode()

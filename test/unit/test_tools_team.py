@@ -1,0 +1,61 @@
+"""The mission's view of the team: when the drones agree on the centroid, how many objects they know, slot errors."""
+
+from types import SimpleNamespace as NS
+
+import pytest
+
+from perception_formation.tools.team import AGREEMENT_RADIUS_M, TeamView
+
+
+def estimate(x, y, n=3, valid=True):
+    return NS(position=NS(x=x, y=y, z=0.0), num_objects=n, valid=valid)
+
+
+def odometry(x, y, z):
+    return NS(pose=NS(pose=NS(position=NS(x=x, y=y, z=z))))
+
+
+def claim(index, x=0.0, y=0.0):
+    return NS(slot_index=index, slot_position=NS(x=x, y=y, z=3.0))
+
+
+def test_agreement_needs_every_drone_valid_and_close_to_the_mean():
+    team = TeamView(["a", "b"])
+    team.on_estimate("a", estimate(1.0, 2.0, n=3))
+    assert team.agreed_estimate() is None  # b has no estimate yet
+    team.on_estimate("b", estimate(1.2, 2.0, n=2, valid=False))
+    assert team.agreed_estimate() is None
+    team.on_estimate("b", estimate(1.2, 2.0, n=2))
+    centre, n = team.agreed_estimate()
+    assert centre.tolist() == pytest.approx([1.1, 2.0]) and n == 2
+    # Each lies 0.3 m + 1 mm from the mean: no agreement.
+    team.on_estimate("b", estimate(1.0 + 2 * (AGREEMENT_RADIUS_M + 0.001), 2.0))
+    assert team.agreed_estimate() is None
+
+
+def test_objects_known_is_the_smallest_valid_count():
+    team = TeamView(["a", "b", "c"])
+    team.on_estimate("a", estimate(0, 0, n=4))
+    team.on_estimate("b", estimate(0, 0, n=3))
+    assert team.objects_known() == 0  # c has none
+    team.on_estimate("c", estimate(0, 0, n=5))
+    assert team.objects_known() == 3
+    team.on_estimate("c", estimate(0, 0, n=5, valid=False))
+    assert team.objects_known() == 0
+
+
+def test_slot_errors_are_horizontal_and_need_a_claimed_slot():
+    team = TeamView(["a", "b"])
+    assert team.missing_odometry() == ["a", "b"]
+    team.on_odometry("a", odometry(3.0, 4.0, 9.0))
+    team.on_odometry("b", odometry(1.0, 1.0, 2.5))
+    assert team.missing_odometry() == [] and sorted(team.heights()) == [2.5, 9.0]
+    team.on_claim("a", claim(0))
+    team.on_claim("b", claim(-1))
+    errors = team.slot_errors()
+    assert errors["a"] == pytest.approx(5.0) and errors["b"] is None
+    assert not team.all_in_slots(0.5)
+    team.on_claim("b", claim(1, 1.0, 1.3))
+    team.on_odometry("a", odometry(0.2, -0.2, 3.0))
+    assert team.all_in_slots(0.5) and not team.all_in_slots(0.29)
+    assert team.progress() == "objects[-,-] slot distance a:0.28m b:0.30m"

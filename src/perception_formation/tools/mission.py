@@ -22,9 +22,7 @@ from perception_formation.srv import GetState, SetFlag, SetFlagRequest, SetMode,
 from perception_formation.tools.bag import EVENTS_TOPIC, ODOMETRY_TOPICS
 from perception_formation.tools.team import TeamView
 
-PHASES = ("wait", "takeoff", "search", "form_formation", "hold", "land", "done")
-
-#: Per-drone services the mission calls: key -> (name relative to the drone, type).
+#: Per-drone services the mission waits for and calls: key -> (name relative to the drone, type).
 SERVICES = {
     "takeoff": ("uav_manager/takeoff", Trigger),
     "land": ("uav_manager/land", Trigger),

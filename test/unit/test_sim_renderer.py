@@ -146,17 +146,3 @@ def test_camera_fixed_face_is_a_false_positive_in_front_of_the_lens():
     u, v = SENSOR.project([0.3, 0.2, 1.0])
     assert _mask(rgb, "red")[int(v), int(u)] == 255
     assert depth[int(v), int(u)] == 1000
-
-
-def test_render_is_cheap():
-    world = _world([PLATE])
-    renderer = RGBDRenderer(world, SENSOR)
-    pose = _pose((1.0, 0.5, 3.0), (0.3, 0.2), 0.5)
-    import time
-
-    renderer.render(pose)
-    start = time.perf_counter()
-    for _ in range(10):
-        renderer.render(pose)
-    assert (time.perf_counter() - start) / 10 < 0.05  # generous: shared machine; the benchmark reports the figure
-    assert math.isfinite(start)

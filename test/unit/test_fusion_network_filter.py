@@ -80,7 +80,7 @@ def test_stale_invalid_and_non_finite_neighbours_are_left_out():
     f.set_neighbour(estimate("uav2", 7.0, [9.0, 9.0, 9.0]))  # 3 s old > timeout 2 s
     assert f.set_neighbour(estimate("uav3", 10.0, [9.0, 9.0, 9.0], valid=False)) == "not valid"
     bad = estimate("uav3", 10.0, [np.nan, 0.0, 0.0])
-    assert f.set_neighbour(bad) == "non-finite values"
+    assert f.set_neighbour(bad) == "position is not finite"
     assert [e.name for e in f.fresh_sources(10.0)] == ["uav1"]
 
 

@@ -15,11 +15,16 @@ Two averagings are offered:
 
 A drone that has no measurement of its own follows the network with `propagate` (prediction only, no correction).
 An estimate is never moved forward by wall-clock time: without new information it is kept as it is.
+
+The fused estimate is never left unusable (non-finite, not a covariance): a neighbour's estimate outside the input
+bounds is refused, an own measurement outside them is rejected, an update or prediction whose result would be
+unusable is rejected and the previous estimate kept, and an estimate found unusable is reset.
 """
 
 import numpy as np
 
 from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT
+from perception_formation.fusion.input_validation import InputBounds
 from perception_formation.fusion.kalman import ConstantVelocityKF, H, symmetrise
 
 MEAN = "mean"
@@ -44,19 +49,26 @@ class SharedEstimate:
         self.num_objects = int(num_objects)
 
 
-def problem_of(estimate):
-    """Why an estimate cannot be used (None if it can): invalid, non-finite, not a covariance."""
+def problem_of(estimate, bounds=None):
+    """Why an estimate cannot be used (None if it can): invalid, or a field outside the input bounds (default
+    InputBounds(): finite, bounded position, velocity, spread and object count, covariance SPD in a sane range)."""
     if not estimate.valid:
         return "not valid"
-    if not (np.isfinite(estimate.stamp) and np.all(np.isfinite(estimate.x)) and np.all(np.isfinite(estimate.P))):
-        return "non-finite values"
-    if not np.allclose(estimate.P, estimate.P.T, rtol=1e-6, atol=1e-9):
-        return "covariance not symmetric"
+    if not np.isfinite(estimate.stamp):
+        return "stamp is not finite"
+    bounds = InputBounds() if bounds is None else bounds
+    return bounds.problem_of_estimate(estimate.x[:3], estimate.x[3:], estimate.P, estimate.spread, estimate.num_objects)
+
+
+def usable(x, P):
+    """True when a state (6,) and covariance (6x6) can be fused and shared: finite, P symmetric positive definite."""
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
+        return False
     try:
-        np.linalg.cholesky(estimate.P)
+        np.linalg.cholesky(symmetrise(P))
     except np.linalg.LinAlgError:
-        return "covariance not positive definite"
-    return None
+        return False
+    return True
 
 
 def average_mean(states, covariances):
@@ -90,6 +102,7 @@ class NetworkFilter:
         neighbour_timeout=2.0,
         max_extrapolation=1.0,
         gate=None,
+        bounds=None,
     ):
         if own_name not in uav_names:
             raise ValueError("own name %r is not in uav_names %r" % (own_name, list(uav_names)))
@@ -103,6 +116,7 @@ class NetworkFilter:
         self.neighbour_timeout = float(neighbour_timeout)
         self.max_extrapolation = float(max_extrapolation)
         self.gate = gate
+        self.bounds = InputBounds() if bounds is None else bounds
         self.kf = ConstantVelocityKF(q, r, p0)
         self.neighbours = {}
         self.reset()
@@ -115,6 +129,7 @@ class NetworkFilter:
         self.spread = 0.0
         self.num_objects = 0
         self.num_measurements = 0
+        self.num_unusable = 0
         self.jump_stamp = float("-inf")
         self.neighbours = {}
         self._kept = (self.kf.x.copy(), self.kf.P.copy())
@@ -131,7 +146,7 @@ class NetworkFilter:
         """Store a neighbour's latest estimate; returns None if stored, else the reason it was refused."""
         if estimate.name == self.own_name or estimate.name not in self.uav_names:
             return "unknown drone %r" % (estimate.name,)
-        problem = problem_of(estimate)
+        problem = problem_of(estimate, self.bounds)
         if problem is not None:
             return problem
         known = self.neighbours.get(estimate.name)
@@ -147,7 +162,8 @@ class NetworkFilter:
         return [e for e in candidates if abs(t - e.stamp) <= self.neighbour_timeout and e.stamp >= self.jump_stamp]
 
     def prior(self, t, sources=None):
-        """Averaged prediction (x, P) for time t, or None when no drone has a fresh estimate."""
+        """Averaged prediction (x, P) for time t, or None when no drone has a fresh estimate or the average is not
+        usable."""
         sources = self.fresh_sources(t) if sources is None else sources
         if not sources:
             return None
@@ -156,17 +172,30 @@ class NetworkFilter:
         a[:, 0, 3] = a[:, 1, 4] = a[:, 2, 5] = taus
         states = np.einsum("nij,nj->ni", a, np.array([e.x for e in sources]))
         covs = np.einsum("nij,njk,nlk->nil", a, np.array([e.P for e in sources]), a)
-        x, p = _AVERAGE[self.averaging](states, covs)
-        return x, symmetrise(p + self.kf.Q)
+        with np.errstate(all="ignore"):
+            try:
+                x, p = _AVERAGE[self.averaging](states, covs)
+            except np.linalg.LinAlgError:
+                return None
+            p = symmetrise(p + self.kf.Q)
+        return (x, p) if self._usable(x, p) else None
 
     # -- own measurement -------------------------------------------------------------------------------------------
     def correct(self, z, R, t, spread=0.0, num_objects=0):
-        """Fuse the own measurement z (3,) of covariance R (3x3) taken at time t; returns what was done."""
+        """Fuse the own measurement z (3,) of covariance R (3x3) taken at time t; returns what was done (REJECT also
+        for a measurement outside the input bounds and for an update that would leave the estimate unusable)."""
         z = np.asarray(z, dtype=float).reshape(3)
         R = symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
-        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(R)) and np.isfinite(t)):
-            raise ValueError("measurement, covariance and stamp must be finite")
-        prior = self.prior(t)
+        self._reset_if_unusable()
+        bad = self.bounds.problem_of_position(z, "measurement") or self.bounds.problem_of_covariance(R, 3)
+        if bad is not None or not np.isfinite(t):
+            self.num_unusable += 1
+            return REJECT
+        sources = self.fresh_sources(t)
+        prior = self.prior(t, sources)
+        if prior is None and sources:
+            self.num_unusable += 1  # the fresh estimates cannot be averaged: keep the own estimate
+            return REJECT
         if prior is None:
             self._start_at(z, R, t)
             result = INITIALISED
@@ -185,8 +214,13 @@ class NetworkFilter:
                 self.jump_stamp = t
                 result = JUMP
             else:
-                self.kf.update(z, R)
+                with np.errstate(all="ignore"):
+                    self.kf.update(z, R)
                 result = ACCEPT
+            if not self._usable(self.kf.x, self.kf.P):
+                self.kf.x, self.kf.P = self._kept
+                self.num_unusable += 1
+                return REJECT
         self.stamp = float(t)
         self.valid = True
         self.spread = float(spread)
@@ -198,6 +232,7 @@ class NetworkFilter:
     def propagate(self, now):
         """Follow the network without an own measurement: adopt the prediction from the fresh estimates when a
         neighbour holds newer information than the own estimate. Returns True if the estimate changed."""
+        self._reset_if_unusable()
         newer = [
             e
             for e in self.neighbours.values()
@@ -209,7 +244,11 @@ class NetworkFilter:
         sources = self.fresh_sources(t)
         if not any(e.name != self.own_name for e in sources):
             return False
-        self.kf.x, self.kf.P = self.prior(t, sources)
+        prior = self.prior(t, sources)
+        if prior is None:
+            self.num_unusable += 1
+            return False
+        self.kf.x, self.kf.P = prior
         self._kept = (self.kf.x.copy(), self.kf.P.copy())
         neighbours = [e for e in sources if e.name != self.own_name]
         self.spread = float(np.mean([e.spread for e in neighbours]))
@@ -217,6 +256,15 @@ class NetworkFilter:
         self.stamp = float(t)
         self.valid = True
         return True
+
+    def _usable(self, x, P):
+        """Numerically usable, and the centroid within the position bounds."""
+        return usable(x, P) and self.bounds.problem_of_position(x[:3]) is None
+
+    def _reset_if_unusable(self):
+        if not self._usable(self.kf.x, self.kf.P):
+            self.reset()
+            self.num_unusable += 1
 
     def _start_at(self, z, R, t):
         p = self.kf.p0 * np.eye(6)

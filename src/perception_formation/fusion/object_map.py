@@ -5,12 +5,20 @@ covariance, and a hit count (confirmed after `confirm_hits` associated detection
 positive never counts). Detections are associated by colour and Mahalanobis distance. Because every drone's map
 holds only its own measurements, the maps shared by the drones are independent and are merged by adding
 information (`merge_maps`); the centroid and its covariance come from the merged map (`map_centroid`).
+
+The work per frame and per merge is bounded whatever arrives: a frame fuses at most `max_detections` detections,
+the map holds at most `max_objects` tracks (new tracks beyond it are not started), and a merge takes at most
+`max_objects` objects of every map, the most certain ones (`most_certain`).
 """
 
 import numpy as np
 
 from perception_formation.fusion.gating import mahalanobis_squared
 from perception_formation.fusion.kalman import symmetrise
+
+#: default caps on the work per frame and per merge (a real world holds tens of objects)
+MAX_DETECTIONS = 256
+MAX_OBJECTS = 64
 
 
 class MapObject:
@@ -34,9 +42,20 @@ class ObjectMap:
     tentative_timeout [s]: unconfirmed objects not seen again for this long are dropped; association_noise [m^2]:
     systematic error of one detection (drone localisation, a cube's side faces, a blob cut by the image border) that
     the camera-noise covariance lacks; it widens the association gate only, otherwise a track whose covariance has
-    shrunk to millimetres after hundreds of hits would refuse a detection a few cm off and spawn a duplicate."""
+    shrunk to millimetres after hundreds of hits would refuse a detection a few cm off and spawn a duplicate.
+    max_detections: detections of one frame fused (the rest are dropped); max_objects: tracks held at most."""
 
-    def __init__(self, gate_chi2, confirm_hits, confirm_time, process_noise, tentative_timeout, association_noise=0.0):
+    def __init__(
+        self,
+        gate_chi2,
+        confirm_hits,
+        confirm_time,
+        process_noise,
+        tentative_timeout,
+        association_noise=0.0,
+        max_detections=MAX_DETECTIONS,
+        max_objects=MAX_OBJECTS,
+    ):
         if not (
             gate_chi2 > 0.0
             and confirm_hits >= 1
@@ -44,10 +63,12 @@ class ObjectMap:
             and process_noise >= 0.0
             and tentative_timeout > 0.0
             and association_noise >= 0.0
+            and max_detections >= 1
+            and max_objects >= 1
         ):
             raise ValueError(
                 "gate_chi2 > 0, confirm_hits >= 1, confirm_time >= 0, process_noise >= 0 and "
-                "tentative_timeout > 0 and association_noise >= 0 required"
+                "tentative_timeout > 0, association_noise >= 0, max_detections >= 1 and max_objects >= 1 required"
             )
         self.gate_chi2 = float(gate_chi2)
         self.confirm_hits = int(confirm_hits)
@@ -55,6 +76,8 @@ class ObjectMap:
         self.process_noise = float(process_noise)
         self.tentative_timeout = float(tentative_timeout)
         self.association_noise = float(association_noise) * np.eye(3)
+        self.max_detections = int(max_detections)
+        self.max_objects = int(max_objects)
         self.clear()
 
     def clear(self):
@@ -73,7 +96,7 @@ class ObjectMap:
             o.covariance = o.covariance + self.process_noise * dt * np.eye(3)
         detections = [
             (c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
-            for c, z, r in detections
+            for c, z, r in list(detections)[: self.max_detections]
         ]
         pairs = []
         for d, (color, z, r) in enumerate(detections):
@@ -90,7 +113,7 @@ class ObjectMap:
             used_k.add(k)
             self._fuse(self.objects[k], detections[d][1], detections[d][2], stamp)
         for d, (color, z, r) in enumerate(detections):
-            if d not in used_d:
+            if d not in used_d and len(self.objects) < self.max_objects:
                 confirmed = self.confirm_hits <= 1 and self.confirm_time == 0.0
                 self.objects.append(MapObject(self._next_id, color, z, r, 1, confirmed, stamp, stamp))
                 self._next_id += 1
@@ -116,6 +139,7 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     never merged with each other (a drone's own map already separates them). localisation_noise [m^2] is added to
     every object's covariance first: each drone's map is offset by that drone's own localisation error, which the
     per-object covariance (camera noise only) does not contain."""
+    maps = [most_certain(objects, MAX_OBJECTS) for objects in maps]
     extra = float(localisation_noise) * np.eye(3)
     clusters = []  # each: [members (source, obj), info matrix, info vector]
     for source, objects in enumerate(maps):
@@ -150,6 +174,14 @@ def merge_maps(maps, gate_chi2, localisation_noise):
         cov = symmetrise(np.linalg.inv(c["info"]))
         merged.append(MapObject(i, c["color"], cov.dot(c["vector"]), cov, c["hits"], True))
     return merged
+
+
+def most_certain(objects, limit):
+    """At most `limit` of the objects, those of the smallest covariance trace (the order merge_maps visits)."""
+    objects = list(objects)
+    if len(objects) <= limit:
+        return objects
+    return sorted(objects, key=lambda o: np.trace(o.covariance))[:limit]
 
 
 def map_centroid(objects):

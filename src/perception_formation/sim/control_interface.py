@@ -3,6 +3,7 @@
 `ControlInterface.set_reference` runs the checks of MRS `ControlManager::setReference()` in its order (finite
 values, frame transformation, safety area for the point and for the path to it, active tracker) and returns
 (success, message, goal) with MRS-like texts; only a successful answer gives the goal the tracker should fly to.
+`hover` is MRS `control_manager/hover` (std_srvs/Trigger): the active tracker stops where it is.
 """
 
 import math
@@ -19,13 +20,14 @@ MSG_NOT_TRANSFORMED = "the reference could not be transformed"
 MSG_OUTSIDE = "failed to set the reference, the point is outside of the safety area!"
 MSG_PATH_OUTSIDE = "failed to set the reference, the path is going outside the safety area!"
 MSG_NOT_FLYING = "not flying"
+MSG_HOVERING = "hover initiated"
 
 #: Spacing [m] of the samples on the path from the last command to a new reference (safety-area check).
 PATH_CHECK_STEP = 0.25
 
 
-def tracker_refusal(tracker):
-    return "the tracker '%s' does not implement the 'setReference()' function!" % tracker
+def tracker_refusal(tracker, function="setReference()"):
+    return "the tracker '%s' does not implement the '%s' function!" % (tracker, function)
 
 
 def active_tracker(state):
@@ -100,6 +102,13 @@ class ControlInterface:
             return False, MSG_NOT_FINITE, None, None
         point = np.asarray(last_command, float) + np.asarray(values[:3], float)
         return self.set_reference(state, "", point, last_heading + values[3], last_command, body_heading)
+
+    def hover(self, state, current_position, current_heading):
+        """MRS hover: (success, message, goal, heading). Flying, the MpcTracker holds the current tracker position
+        and heading; the LandoffTracker (taking off, landing) and the NullTracker (on the ground) refuse."""
+        if state != FLYING:
+            return False, tracker_refusal(active_tracker(state), "hover()"), None, None
+        return True, MSG_HOVERING, np.array(current_position, dtype=float), float(current_heading)
 
     def _path_inside(self, start, goal):
         start, goal = np.asarray(start, float), np.asarray(goal, float)

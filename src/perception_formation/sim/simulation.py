@@ -195,6 +195,14 @@ class Simulation:
             body.set_reference(goal, goal_heading)
         return ok, msg
 
+    def hover(self, name):
+        """control_manager/hover: stop at the current tracker position; (success, message)."""
+        body = self.by_name[name].body
+        ok, msg, goal, heading = self.by_name[name].control.hover(body.state, body.position, body.heading)
+        if ok:
+            body.set_reference(goal, heading)
+        return ok, msg
+
     def takeoff(self, name):
         body = self.by_name[name].body
         ok, msg = ci.takeoff_answer(body.state)

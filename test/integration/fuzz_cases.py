@@ -138,7 +138,7 @@ class Forger:
             rgb[h // 2 - h // 8 : h // 2 + h // 8, w // 2 - h // 8 : w // 2 + h // 8] = (255, 0, 0)
         depth = np.full((h, w), 5000, "<u2")
         color = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
-        color.header.stamp = self.now() - rospy.Duration(0.05) if stamp is None else stamp
+        color.header.stamp = self.now() - rospy.Duration(0.2) if stamp is None else stamp
         color.header.frame_id = "%s/rgbd_down/color_optical" % uav
         dmsg = Image(height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w, data=depth.tobytes())
         dmsg.header = color.header

@@ -82,7 +82,8 @@ def test_estimate_fields_are_named():
     assert "spread_radius" in problem(spread=1e200)
     assert "spread_radius" in problem(spread=-1.0)
     assert "velocity" in problem(velocity=[100.0, 0, 0])
-    assert "num_objects" in problem(num_objects=1000)
+    assert problem(num_objects=1000) is None  # all drones' maps merged
+    assert "num_objects" in problem(num_objects=4294967295)
     assert "objects: 10000 items, at most 64" in problem(objects=[("red", [0, 0, 0], COV3)] * 10000)
     assert "objects[1] position" in problem(objects=[("red", [0, 0, 0], COV3), ("red", [1e150, 0, 0], COV3)])
     assert "objects[0] has no colour" in problem(objects=[("", [0, 0, 0], COV3)])
@@ -98,6 +99,9 @@ def test_claims():
     assert "formation_radius" in b.problem_of_claim([0, 0, 5], 0, 3, 1e200, 0.0)
     assert "position" in b.problem_of_claim([1e155, 0, 5], 0, 3, 4.0, 0.0)
     assert b.problem_of_claim([0, 0, 5], -1, 3, 0.0, 0.0) is None  # no slot while holding
+    strict = bounds(min_formation_radius=4.0)
+    assert strict.problem_of_claim([0, 0, 5], -1, 3, 0.0, 0.0) is None
+    assert "formation_radius" in strict.problem_of_claim([0, 0, 5], 0, 3, 2.0, 0.0)
 
 
 def test_goals_and_radius_range():
@@ -144,6 +148,7 @@ def test_images():
     b = bounds()
     rgb = ("rgb8", "bgr8")
     assert "encoding 'mono8'" in b.problem_of_image("mono8", 64, 48, 64, 64 * 48, rgb)
+    assert "encoding 'yuv422'" in b.problem_of_image("yuv422", 64, 48, 128, 128 * 48, rgb + ("yuv422",))
     assert "data has 10 bytes" in b.problem_of_image("rgb8", 64, 48, 192, 10, rgb)
     assert "data has" in b.problem_of_image("rgb8", 64, 48, 192, 192 * 48 + 1, rgb)
     assert "step 100" in b.problem_of_image("rgb8", 64, 48, 100, 100 * 48, rgb)

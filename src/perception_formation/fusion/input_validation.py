@@ -82,6 +82,7 @@ _BOUND_DEFAULTS = (
     ("max_spread", 200.0),  # [m] horizontal spread of the objects around the centroid
     ("max_object_height", 1.5),  # [m] above the world origin: higher is no object lying on the ground
     ("max_objects", MAX_OBJECTS),  # objects in one estimate (what an own object map holds at most)
+    ("max_merged_objects", 1024),  # objects a centroid rests on (every drone's map merged)
     ("max_detections", MAX_DETECTIONS),  # detections in one frame
     ("max_future", 0.5),  # [s] a stamp may lie this far ahead of now
     ("max_age", 2.0),  # [s] and this far behind it
@@ -229,12 +230,13 @@ class InputBounds:
                 self.problem_of_position(position),
                 self.problem_of_vector(velocity, self.max_speed, "m/s", "velocity"),
                 self.problem_of_covariance(covariance, 6),
-                self.problem_of_count(num_objects, self.max_objects, "num_objects"),
+                self.problem_of_count(num_objects, self.max_merged_objects, "num_objects"),
             )
         ) or self.problem_of_objects(objects)
 
     def problem_of_claim(self, position, slot_index, num_slots, formation_radius, search_phase, stamp=0, now=None):
-        """A neighbour's formation claim; `num_slots` is the team size, the slot index must be -1 or below it."""
+        """A neighbour's formation claim; `num_slots` is the team size, the slot index must be -1 or below it; a
+        formation radius of 0 (a drone holding without a goal) is always accepted."""
         if not -1 <= slot_index < num_slots:
             return "slot_index %d is outside [-1, %d)" % (slot_index, num_slots)
         if not (math.isfinite(search_phase) and 0.0 <= search_phase <= 2.0 * math.pi):
@@ -243,7 +245,7 @@ class InputBounds:
             (
                 self.problem_of_stamp(stamp, now),
                 self.problem_of_position(position),
-                self.problem_of_radius(formation_radius),
+                None if formation_radius == 0.0 else self.problem_of_radius(formation_radius),
             )
         )
 
@@ -317,8 +319,11 @@ class InputBounds:
     def problem_of_image(self, encoding, width, height, step, data_length, encodings, expected_size=None):
         """An image: one of `encodings`, a sane size (equal to `expected_size` (width, height) when given), a step
         holding a row, and exactly step * height bytes of data."""
-        if encoding not in encodings:
-            return "encoding %r is not one of %s" % (encoding, ", ".join(encodings))
+        if encoding not in encodings or encoding not in IMAGE_BYTES_PER_PIXEL:
+            return "encoding %r is not one of %s" % (
+                encoding,
+                ", ".join(e for e in encodings if e in IMAGE_BYTES_PER_PIXEL),
+            )
         problem = self._problem_of_size(width, height)
         if problem is not None:
             return problem

@@ -266,7 +266,11 @@ class FuzzTest(unittest.TestCase):
         pub = self.pubs.get(topic)
         if pub is None:
             pub = self.pubs[topic] = rospy.Publisher(topic, type(msg), queue_size=5)
-        pub.publish(msg)
+        try:
+            pub.publish(msg)
+        except rospy.ROSException:  # publish() to a closed topic: ROS is shutting down
+            if not rospy.is_shutdown():
+                raise
 
     def _alive(self):
         return {n: bool(_call(lambda n=n: rosnode.rosnode_ping(n, max_count=1, verbose=False))[0]) for n in NODES}
@@ -329,6 +333,8 @@ class FuzzTest(unittest.TestCase):
             mode_now = mode
             queue, heavy_sent = [], set()
             while rospy.get_time() - start < duration and time.time() - wall_start < wall_cap:
+                if rospy.is_shutdown():
+                    break
                 self._forge_uav3()
                 if not malformed:
                     time.sleep(0.02)
@@ -347,6 +353,11 @@ class FuzzTest(unittest.TestCase):
                     time.sleep(0.003)
                 sent[name] = sent.get(name, 0) + 1
                 time.sleep(CASE_PERIOD)
+            if rospy.is_shutdown():
+                # roslaunch ends everything when a required node dies: report it before this process is killed
+                failures.append("ROS shut down during %s: a required node died (its 'has died' line is above)" % phase)
+                sys.stderr.write(observer.table(phase) + "\n")
+                break
             if rospy.get_time() - start < duration:
                 failures.append(
                     "%s lasted only %.1f s of sim time in %.0f s wall" % (phase, rospy.get_time() - start, wall_cap)
@@ -370,8 +381,10 @@ class FuzzTest(unittest.TestCase):
             "fuzz seed %d: %d malformed messages of %d cases sent; never sent: %s\n"
             % (seed, sum(sent.values()), len(sent), ", ".join(missing) or "none")
         )
-        recovery = observer.stats["recovery"]
-        for u in UAVS:
+        recovery = observer.stats.get("recovery", {})
+        if not recovery:
+            failures.append("the recovery phase did not run")
+        for u in sorted(recovery):
             s = recovery[u]
             if s.first_reference is None or s.first_reference > RECOVERY_WITHIN:
                 failures.append(
@@ -387,8 +400,8 @@ class FuzzTest(unittest.TestCase):
                     "%s's SensFuse published %d non-finite valid estimates and %d goals in the recovery phase"
                     % (u, s.bad_estimates, s.bad_goals)
                 )
-        for phase, _, _, _, _ in PHASES:
-            for u, s in sorted(observer.stats[phase].items()):
+        for phase, stats in observer.stats.items():
+            for u, s in sorted(stats.items()):
                 for count, what in (
                     (s.nonfinite, "non-finite"),
                     (s.outside, "outside the safety area"),

@@ -1,0 +1,226 @@
+"""Property-based tests of the safety area and the safety filter over random non-convex simple polygons.
+
+Polygons: random star-shaped ones, random orthogonal combs (columns of random heights: U shapes, notches, stairs),
+rotated and shifted, and fixed MRS-style field polygons. Current positions are drawn inside, references anywhere
+(including NaN and infinities), steps and margins at random. Every result is checked with safety_oracle, an
+independent implementation.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import safety_oracle as oracle
+from matplotlib.path import Path
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from perception_formation.control.safety_filter import SafetyFilter
+from perception_formation.safety_area import SafetyArea
+
+EXAMPLES = settings(
+    max_examples=int(__import__("os").environ.get("SAFETY_EXAMPLES", "2000")), deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
+MIN_Z, MAX_Z = 1.0, 10.0
+
+# MRS world files give the polygon as a flat list (safety_area/horizontal/points: [x1, y1, x2, y2, ...]) in the
+# world frame. The project's own areas, the issue's U and field-like shapes with a river bend, a missing corner and
+# a narrow neck.
+MRS_POINTS = {
+    "simulation_square": [-30, -30, 30, -30, 30, 30, -30, 30],
+    "uav_square": [-15, -15, 15, -15, 15, 15, -15, 15],
+    "issue_19_u": [0, 0, 20, 0, 20, 20, 11, 20, 11, 5, 9, 5, 9, 20, 0, 20],
+    "river_field_10": [-40, -25, -5, -32, 18, -20, 35, -28, 42, 5, 20, 12, 8, 30, -10, 8, -28, 26, -45, 10],
+    "field_missing_corner_8": [-20, -20, 25, -20, 25, 5, 10, 5, 10, 20, -5, 20, -5, 12, -20, 12],
+    "neck_12": [0, 0, 12, 0, 12, 10, 7, 10, 7, 12, 12, 12, 12, 22, 0, 22, 0, 12, 5, 12, 5, 10, 0, 10],
+}
+
+
+def mrs_polygon(points):
+    return [(float(points[i]), float(points[i + 1])) for i in range(0, len(points), 2)]
+
+
+def _placed(pts, angle, shift):
+    c, s = math.cos(angle), math.sin(angle)
+    return [(c * x - s * y + shift[0], s * x + c * y + shift[1]) for x, y in pts]
+
+
+def star_polygon(seed):
+    """Vertices sorted by angle around a centre, every angular gap below pi: always simple, rarely convex.
+    Returns the polygon and a start inside it (in one of the fan triangles centre, v_k, v_k+1)."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(4, 15))
+    weights = rng.uniform(0.5, 1.0, n)
+    angles = rng.uniform(0, 2 * math.pi) + 2 * math.pi * np.concatenate([[0.0], np.cumsum(weights)[:-1]]) / weights.sum()
+    radii = rng.uniform(1.5, 30.0, n)
+    pts = [(r * math.cos(a), r * math.sin(a)) for r, a in zip(radii, angles)]
+    k = int(rng.integers(0, n))
+    s, w = rng.uniform(0.0, 0.97), rng.uniform(0.0, 1.0)
+    a, b = pts[k], pts[(k + 1) % n]
+    start = (s * (a[0] + w * (b[0] - a[0])), s * (a[1] + w * (b[1] - a[1])))
+    shift = rng.uniform(-50, 50, 2)
+    return _placed(pts, 0.0, shift), _placed([start], 0.0, shift)[0]
+
+
+def comb_polygon(seed):
+    """Columns of random widths and heights on a common base (an orthogonal comb: U shapes, notches, stairs),
+    rotated and shifted, and a start inside one column (possibly on its border)."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(2, 8))
+    widths = rng.uniform(1.0, 8.0, k)
+    heights = rng.choice([0.5, 1.0, 2.0, 4.0, 5.0, 9.0, 15.0, 20.0], k)
+    xs = np.concatenate([[0.0], np.cumsum(widths)])
+    pts = [(0.0, 0.0), (float(xs[-1]), 0.0)]
+    for i in range(k - 1, -1, -1):
+        pts += [(float(xs[i + 1]), float(heights[i])), (float(xs[i]), float(heights[i]))]
+    col = int(rng.integers(0, k))
+    u, v = rng.choice([0.0, 1.0, rng.uniform()]), rng.choice([0.0, 1.0, rng.uniform(), rng.uniform()])
+    start = (xs[col] + u * widths[col], v * heights[col])
+    angle = rng.choice([0.0, math.pi / 2, rng.uniform(0.0, 2 * math.pi)])
+    shift = rng.uniform(-50, 50, 2)
+    return _placed(pts, angle, shift), _placed([start], angle, shift)[0]
+
+
+def mrs_field(seed):
+    """One of the fixed MRS-style polygons and a start drawn inside it."""
+    rng = np.random.default_rng(seed)
+    pts = mrs_polygon(MRS_POINTS[sorted(MRS_POINTS)[int(rng.integers(0, len(MRS_POINTS)))]])
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    while True:
+        start = (rng.uniform(min(xs), max(xs)), rng.uniform(min(ys), max(ys)))
+        if oracle.winding_inside(pts, start):
+            return pts, start
+
+
+SEEDS = st.integers(0, 2**32 - 1)
+
+
+# Shapes come from a seed (cheap to draw; hypothesis explores the seed and everything else).
+POLYGONS = st.one_of(SEEDS.map(star_polygon), SEEDS.map(comb_polygon), SEEDS.map(mrs_field))
+COORD = st.one_of(st.floats(-120.0, 120.0), st.sampled_from([math.nan, math.inf, -math.inf]))
+MARGINS = st.sampled_from([0.0, 0.25, 1.0])
+
+
+@pytest.mark.parametrize("name", sorted(MRS_POINTS))
+def test_mrs_style_polygons_are_accepted(name):
+    area = SafetyArea(mrs_polygon(MRS_POINTS[name]), MIN_Z, MAX_Z)
+    assert len(area.polygon) == len(MRS_POINTS[name]) // 2
+
+
+@EXAMPLES
+@given(POLYGONS, COORD, COORD, st.floats(0.0, 12.0), st.floats(0.1, 40.0), MARGINS)
+def test_every_reference_and_its_path_are_inside_with_the_margin(shape, rx, ry, rz, max_step, margin):
+    polygon, start = shape
+    area = SafetyArea(polygon, MIN_Z, MAX_Z)
+    assume(oracle.path_clearance(polygon, start, start) >= margin + 1e-6)
+    current = (start[0], start[1], 5.0)
+    res = SafetyFilter(area, 1.5, max_step, area_margin=margin).filter((rx, ry, rz), current, [])
+    if not (math.isfinite(rx) and math.isfinite(ry) and MIN_Z <= rz <= MAX_Z):
+        assert not res.accepted
+        return
+    assert res.accepted, res.reason
+    point = tuple(float(c) for c in res.point)
+    assert all(math.isfinite(c) for c in point) and point[2] == rz
+    assert math.hypot(point[0] - start[0], point[1] - start[1]) <= max_step + 1e-9
+    assert oracle.path_inside(polygon, start, point[:2], margin), (polygon, start, point, res.reason)
+    assert oracle.path_clearance(polygon, start, point[:2]) > 0.0
+
+
+def near_border(polygon, edge, along, depth):
+    """A point inside the polygon `depth` [m] from edge number `edge` (on the edge when neither side is inside)."""
+    (x1, y1), (x2, y2) = polygon[edge % len(polygon)], polygon[(edge + 1) % len(polygon)]
+    length = math.hypot(x2 - x1, y2 - y1)
+    nx, ny = -(y2 - y1) / length, (x2 - x1) / length
+    foot = (x1 + along * (x2 - x1), y1 + along * (y2 - y1))
+    for side in (1.0, -1.0):
+        p = (foot[0] + side * depth * nx, foot[1] + side * depth * ny)
+        if oracle.winding_inside(polygon, p, on_border=0.0):
+            return p
+    return foot
+
+
+@EXAMPLES
+@given(
+    POLYGONS,
+    st.integers(0, 40),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 0.99),
+    st.floats(-120.0, 120.0),
+    st.floats(-120.0, 120.0),
+    st.floats(0.1, 40.0),
+    st.floats(0.3, 1.5),
+)
+def test_from_within_the_margin_the_path_stays_inside_and_a_full_step_ends_in_the_inset(
+    shape, edge, along, depth, rx, ry, max_step, margin
+):
+    area = SafetyArea(shape[0], MIN_Z, MAX_Z)
+    polygon = [tuple(v) for v in area.polygon]  # without repeated vertices: every edge has a length
+    start = near_border(polygon, edge, along, depth * margin)
+    assert oracle.winding_inside(polygon, start) and oracle.path_clearance(polygon, start, start) < margin
+    res = SafetyFilter(area, 1.5, max_step, area_margin=margin).filter((rx, ry, 5.0), (start[0], start[1], 5.0), [])
+    if area.project_xy(rx, ry, margin) is None:
+        assert not res.accepted
+        return
+    assert res.accepted, res.reason
+    point = (float(res.point[0]), float(res.point[1]))
+    assert math.hypot(point[0] - start[0], point[1] - start[1]) <= max_step + 1e-9
+    assert oracle.path_inside(polygon, start, point, 0.0), (polygon, start, point, res.reason)
+    if "cut" not in res.reason and "shortened" not in res.reason and "hold" not in res.reason:
+        assert oracle.path_clearance(polygon, point, point) >= margin - 1e-9
+
+
+@EXAMPLES
+@given(POLYGONS, st.floats(-120.0, 120.0), st.floats(-120.0, 120.0), MARGINS, st.data())
+def test_projection_is_admissible_and_nearest(shape, qx, qy, margin, data):
+    polygon, start = shape
+    area = SafetyArea(polygon, MIN_Z, MAX_Z)
+    assume(oracle.path_clearance(polygon, start, start) >= margin)
+    p = area.project_xy(qx, qy, margin)
+    assert p is not None  # the start is admissible, so the inset is not empty
+    assert oracle.winding_inside(polygon, p) and oracle.path_clearance(polygon, p, p) >= margin
+    # No admissible point is nearer: the start, and points on the way from the start to the query.
+    dist = math.hypot(p[0] - qx, p[1] - qy)
+    assert dist <= math.hypot(start[0] - qx, start[1] - qy) + 1e-6
+    w = data.draw(st.floats(0.0, 1.0))
+    other = (start[0] + w * (qx - start[0]), start[1] + w * (qy - start[1]))
+    if oracle.winding_inside(polygon, other) and oracle.path_clearance(polygon, other, other) >= margin:
+        assert dist <= math.hypot(other[0] - qx, other[1] - qy) + 1e-6
+    if oracle.winding_inside(polygon, (qx, qy)) and oracle.path_clearance(polygon, (qx, qy), (qx, qy)) >= margin:
+        assert p == (qx, qy)
+
+
+@EXAMPLES
+@given(POLYGONS, st.floats(-120.0, 120.0), st.floats(-120.0, 120.0))
+def test_path_inside_agrees_with_the_oracle(shape, bx, by):
+    polygon, start = shape
+    area = SafetyArea(polygon, MIN_Z, MAX_Z)
+    exact = area.path_inside_xy(start, (bx, by))
+    if exact != oracle.path_inside(polygon, start, (bx, by), 0.0, samples=256):
+        # Only a path that touches the border without crossing an edge (it may leave through a vertex, between
+        # the oracle's samples) may be judged differently.
+        n = len(polygon)
+        assert oracle.path_clearance(polygon, start, (bx, by)) < 1e-9
+        assert not any(oracle.crosses(start, (bx, by), polygon[i], polygon[(i + 1) % n]) for i in range(n))
+    if exact:
+        t = area.step_limit_xy(start, (bx, by), 0.0)
+        assert t == pytest.approx(1.0, abs=1e-6) or oracle.path_clearance(polygon, start, (bx, by)) < 1e-6
+
+
+def test_projection_matches_a_brute_force_search_on_the_u():
+    polygon = mrs_polygon(MRS_POINTS["issue_19_u"])
+    area = SafetyArea(polygon, MIN_Z, MAX_Z)
+    grid = np.stack(np.meshgrid(np.linspace(-1, 21, 441), np.linspace(-1, 21, 441)), axis=-1).reshape(-1, 2)
+    inside = Path(polygon).contains_points(grid)
+    clearance = np.min([_segment_distances(grid, a, b) for a, b in zip(polygon, polygon[1:] + polygon[:1])], axis=0)
+    admissible = grid[inside & (clearance >= 1.0)]
+    rng = np.random.default_rng(7)
+    for q in rng.uniform(-5, 25, size=(200, 2)):
+        p = area.project_xy(q[0], q[1], 1.0)
+        brute = float(np.min(np.linalg.norm(admissible - q, axis=1)))
+        assert brute - 0.05 <= math.hypot(p[0] - q[0], p[1] - q[1]) <= brute + 1e-6
+
+
+def _segment_distances(points, a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    t = np.clip((points - a) @ (b - a) / float((b - a) @ (b - a)), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * (b - a)), axis=1)

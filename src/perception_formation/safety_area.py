@@ -55,12 +55,12 @@ class SafetyArea:
         self._inward = side * np.stack([-unit[:, 1], unit[:, 0]], axis=1)
 
     # -- points ----------------------------------------------------------------------------------------------
-    def contains_xy(self, x, y):
-        """True when (x, y) is inside the polygon or on its border (even-odd rule)."""
+    def contains_xy(self, x, y, on_border=1e-9):
+        """True when (x, y) is inside the polygon (even-odd rule) or within `on_border` [m] of its border."""
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
         p = np.array([x, y], dtype=float)
-        if self.distance_to_border_xy(x, y) <= 1e-9:
+        if self.distance_to_border_xy(x, y) <= on_border:
             return True
         return bool(_even_odd(p[None, :], self._a, self._b)[0])
 
@@ -163,7 +163,9 @@ class SafetyArea:
         cuts = sorted(cuts)
         for t0, t1 in zip(cuts[:-1], cuts[1:]):
             mid = a + 0.5 * (t0 + t1) * d
-            if not self.contains_xy(mid[0], mid[1]):
+            # Nearly on the border means rounding, not a touch: judge it strictly, so that a path cannot leave
+            # through a corner by a nanometre.
+            if not self.contains_xy(mid[0], mid[1], on_border=1e-11):
                 return t0
         end_ok = self.contains_xy(b[0], b[1])
         return None if end_ok else 1.0
@@ -273,4 +275,3 @@ def _circle_circle_points(centres, r):
     h = np.sqrt(np.maximum(r * r - 0.25 * dist * dist, 0.0))
     perp = np.stack([-delta[:, 1], delta[:, 0]], axis=1) / dist[:, None]
     return np.concatenate([mid + h[:, None] * perp, mid - h[:, None] * perp], axis=0)
-

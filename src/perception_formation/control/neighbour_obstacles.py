@@ -23,6 +23,10 @@ class NeighbourObstacle:
         self.reference = None if reference is None else np.asarray(reference, dtype=float).reshape(-1)[:2]
         self.age = float(age)
 
+    def __repr__(self):
+        ref = None if self.reference is None else tuple(self.reference)
+        return "NeighbourObstacle(%r, %r, %r, %r)" % (self.name, tuple(self.position), ref, self.age)
+
 
 class ProtectedCapsule:
     """The disc of `radius` [m] swept along start -> end, which no reference or path of ours may enter."""

@@ -13,7 +13,6 @@ import pytest
 import safety_oracle as oracle
 from hypothesis import assume, given
 from hypothesis import strategies as st
-from matplotlib.path import Path
 from safety_shapes import EXAMPLES, MRS_POINTS, POLYGONS, mrs_polygon
 
 from perception_formation.control.safety_filter import SafetyFilter
@@ -133,7 +132,7 @@ def test_projection_matches_a_brute_force_search_on_the_u():
     polygon = mrs_polygon(MRS_POINTS["issue_19_u"])
     area = SafetyArea(polygon, MIN_Z, MAX_Z)
     grid = np.stack(np.meshgrid(np.linspace(-1, 21, 441), np.linspace(-1, 21, 441)), axis=-1).reshape(-1, 2)
-    inside = Path(polygon).contains_points(grid)
+    inside = _winding(grid, polygon) != 0
     clearance = np.min([_segment_distances(grid, a, b) for a, b in zip(polygon, polygon[1:] + polygon[:1])], axis=0)
     admissible = grid[inside & (clearance >= 1.0)]
     rng = np.random.default_rng(7)
@@ -147,3 +146,13 @@ def _segment_distances(points, a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     t = np.clip((points - a) @ (b - a) / float((b - a) @ (b - a)), 0.0, 1.0)
     return np.linalg.norm(points - (a + t[:, None] * (b - a)), axis=1)
+
+
+def _winding(points, polygon):
+    """Winding numbers of many points (as in safety_oracle.winding_inside, vectorised)."""
+    total = np.zeros(len(points), dtype=int)
+    x, y = points[:, 0], points[:, 1]
+    for (x1, y1), (x2, y2) in zip(polygon, polygon[1:] + polygon[:1]):
+        side = (x2 - x1) * (y - y1) - (x - x1) * (y2 - y1)
+        total += ((y1 <= y) & (y < y2) & (side > 0)).astype(int) - ((y2 <= y) & (y < y1) & (side < 0)).astype(int)
+    return total

@@ -154,18 +154,25 @@ class SensFuse(Component):
     def _warn(self, text):
         rospy.logwarn_throttle(_WARN_PERIOD, "[%s] %s" % (self.name, text))
 
-    def _check_clock(self, now):
-        """Reset on a clock jump backwards; call with the lock held."""
+    def _now(self):
+        """The current time (rospy.Time), read with the lock held, after a reset if the clock jumped backwards.
+
+        Read under the lock so that the callbacks see the clock in the order they hold the lock: a callback that
+        read the clock and then waited for the lock (a loaded machine delays a thread by seconds of sim time) would
+        hand over a time older than the one the last callback saw, taken for a jump backwards, and every reset
+        wipes the object map, whose objects out of view cannot be found again."""
+        now_time = rospy.Time.now()
+        now = now_time.to_sec()
         if self.clock.jumped_back(now):
             self._warn("clock jumped backwards to %.3f: estimate, memory and map reset" % now)
             self.fusion.clear()
             self.last_detections = []
+        return now_time
 
     # -- callbacks ---------------------------------------------------------------------------------------------
     def on_detections(self, msg):
         if not self.is_initialized:
             return
-        now = rospy.Time.now().to_sec()
         if msg.uav_name and msg.uav_name != self.uav_name:
             self._warn("dropping detections of drone %r on the own topic" % msg.uav_name)
             return
@@ -173,10 +180,6 @@ class SensFuse(Component):
             self._warn("dropping detections in frame %r (expected %s)" % (msg.header.frame_id, self.world_frame))
             return
         stamp = msg.header.stamp.to_sec()
-        problem = self.stamps.problem(stamp, now)
-        if problem is not None:
-            self._warn("dropping detections: %s" % problem)
-            return
         detections = []
         for d in msg.detections:
             position = np.array([d.position.x, d.position.y, d.position.z])
@@ -186,14 +189,16 @@ class SensFuse(Component):
                 continue
             detections.append((d.color, position, covariance))
         with self.lock:
-            self._check_clock(now)
-            self.last_detections = detections
-            self.fusion.add_detections(detections, stamp)
+            problem = self.stamps.problem(stamp, self._now().to_sec())
+            if problem is None:
+                self.last_detections = detections
+                self.fusion.add_detections(detections, stamp)
+        if problem is not None:
+            self._warn("dropping detections: %s" % problem)
 
     def on_estimate(self, msg, other):
         if not self.is_initialized:
             return
-        now = rospy.Time.now().to_sec()
         if msg.uav_name != other:
             self._warn("dropping an estimate of %r on /%s/sens_fuse/estimate" % (msg.uav_name, other))
             return
@@ -202,14 +207,12 @@ class SensFuse(Component):
         if not self.is_world_frame(msg.header.frame_id):
             self._warn("dropping %s's estimate in frame %r" % (other, msg.header.frame_id))
             return
-        stamp = msg.header.stamp.to_sec()
-        if stamp > now + self.stamps.max_future:
-            self._warn("dropping %s's estimate stamped %.3f s in the future" % (other, stamp - now))
-            return
         estimate, objects = estimate_from_msg(msg)
         problem = objects_problem(objects)
         with self.lock:
-            self._check_clock(now)
+            ahead = estimate.stamp - self._now().to_sec()
+            if problem is None and ahead > self.stamps.max_future:
+                problem = "stamped %.3f s in the future" % ahead
             if problem is None:
                 problem = self.fusion.add_neighbour(estimate, objects)
         if problem is not None and not problem.startswith("older"):
@@ -224,10 +227,9 @@ class SensFuse(Component):
     def on_timer(self, _event):
         if not self.is_initialized:
             return
-        now_time = rospy.Time.now()
-        now = now_time.to_sec()
         with self.lock:
-            self._check_clock(now)
+            now_time = self._now()
+            now = now_time.to_sec()
             self.fusion.tick(now)
             estimate = self.fusion.estimate()
             goal = self.fusion.goal()

@@ -17,3 +17,4 @@ bool last_reference_accepted    # answer of the control manager to the last refe
 float64 cost                    # total cost at the last iterate
 string[] cost_term_names
 float64[] cost_terms            # value of each cost term, same order as cost_term_names
+string hold_reason              # why no reference is sent although motion is on ('' = references are sent)

@@ -17,6 +17,7 @@ import numpy as np
 
 from perception_formation.control import motion_modes
 from perception_formation.control.formation import ASSIGNMENTS, greedy_slot, hungarian_assignment, slot_positions
+from perception_formation.control.neighbour_obstacles import NeighbourObstacle
 from perception_formation.control.search_circle import SearchCircle
 
 HEADING_MODES = ("fixed", "face_centroid")
@@ -56,6 +57,8 @@ class TickResult:
         self.heading = 0.0
         self.filter_reason = ""
         self.holding = False
+        self.lost_neighbours = []  # neighbours dropped by the safety filter: claim older than lost_timeout
+        self.invalid_neighbours = []  # neighbours dropped by the safety filter: a non-finite claim
         self.cost = float("nan")
         self.term_names = []
         self.term_values = []
@@ -126,12 +129,14 @@ class FormationController:
         return self._heading
 
     # -- the tick ---------------------------------------------------------------------------------------------
-    def tick(self, own, neighbours, goal, detections, dt, objects=()):
+    def tick(self, own, neighbours, goal, detections, dt, objects=(), obstacles=None):
         """One control tick.
 
         own: (x, y, z) own position; neighbours: fresh Neighbour list (absent drones simply missing); goal:
         FormationTarget or None; detections: (K x 3) fresh own detections in the world frame; dt: seconds since the
-        last tick; objects: (M x 3) object positions for the observation term (the goal centroid when empty).
+        last tick; objects: (M x 3) object positions for the observation term (the goal centroid when empty);
+        obstacles: NeighbourObstacle list for the safety filter (every claim younger than its lost_timeout, with
+        its reference and age), or None for the neighbours' positions with their ages.
         """
         own = np.asarray(own, dtype=float).reshape(3)
         own_xy = own[:2]
@@ -192,13 +197,16 @@ class FormationController:
         res.term_names, res.term_values = cost.term_values(res.target)
         res.heading = self._heading_towards(own_xy, center)
 
+        if obstacles is None:
+            obstacles = [NeighbourObstacle(n.name, n.position, None, n.age) for n in neighbours]
         candidate = np.array([res.target[0], res.target[1], self.formation_height])
-        filtered = self.safety_filter.filter(candidate, own, nb_xy)
+        filtered = self.safety_filter.filter(candidate, own, obstacles)
         res.filter_reason = filtered.reason
+        res.lost_neighbours, res.invalid_neighbours = filtered.lost, filtered.invalid
         if filtered.accepted:
             res.reference = filtered.point
         else:
-            hold = self.safety_filter.filter(np.array([own[0], own[1], self.formation_height]), own, nb_xy)
+            hold = self.safety_filter.filter(np.array([own[0], own[1], self.formation_height]), own, obstacles)
             res.reference = hold.point
             res.holding = hold.accepted
         return res

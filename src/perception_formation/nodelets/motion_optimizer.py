@@ -1,11 +1,16 @@
 """MotionOptimizer: the per-drone formation controller, glue around control.formation_controller.
 
-Inputs: own odometry, the SensFuse goal and the confirmed objects of its fused map (sens_fuse/estimate, for the
-observation term), own detections (for ignore off), every other drone's claim (its position, slot and searching
-phase; a neighbour without a fresh claim is absent). Every control tick it runs FormationController.tick,
-publishes its own claim, and, while motion is on, sends the filtered reference to the MRS control manager through
-the ReferenceSender (the timer never waits for the call). Commands come as explicit services (SetMode, SetFlag,
-SetSearchCircle, GetState) and as the original's std_srvs/Trigger toggles, which answer with the resulting state.
+Inputs: own odometry (in the profile's world frame, else dropped), the SensFuse goal and the confirmed objects of
+its fused map (sens_fuse/estimate, for the observation term), own detections (for ignore off), every other drone's
+claim (its position, last sent reference, slot and searching phase). A claim up to `claim_timeout` old counts in the
+formation; for the safety filter every neighbour is a protected capsule from its claimed position to its reference,
+whose radius grows with the claim's age (now - stamp) times `neighbour_max_speed`, until `lost_timeout` (then it
+is dropped with a warning). Every control tick with fresh odometry (`odometry_timeout`) it runs
+FormationController.tick, publishes its own claim (with the last reference it sent), and, while motion is on, sends
+the filtered reference to the MRS control manager through the ReferenceSender (the timer never waits for the call).
+Without fresh odometry nothing is sent and the state's hold_reason says why. Commands come as explicit services
+(SetMode, SetFlag, SetSearchCircle, GetState) and as the original's std_srvs/Trigger toggles, which answer with the
+resulting state.
 Parameters: the table in motion_optimizer_params.
 
 `motion_optimizer/cost` is a std_msgs/Float64MultiArray: data = [total, smoothness, attraction, goal_dip,
@@ -27,6 +32,7 @@ from visualization_msgs.msg import MarkerArray
 from perception_formation import mrs_profile
 from perception_formation.control.cost import TERM_NAMES
 from perception_formation.control.formation_controller import FormationTarget, Neighbour
+from perception_formation.control.neighbour_obstacles import NeighbourObstacle
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, FormationGoal, MotionState
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
@@ -82,6 +88,8 @@ class MotionOptimizer(MotionCommands, Component):
         self.detections = None  # (K x 3), receive time
         self.objects = None  # (M x 3) confirmed objects of the own SensFuse's fused map, receive time
         self.claims = {}  # name -> (FormationClaim, receive time)
+        self.odometry_problem = ""  # why the last odometry message was dropped ('' = it was not)
+        self.hold_reason = ""  # why this tick sends no reference ('' = it sends one, or motion is off)
         self.last_tick = None
         self.last_result = None
         self.last_reference = None
@@ -125,12 +133,17 @@ class MotionOptimizer(MotionCommands, Component):
     def _on_odometry(self, msg):
         if not self.is_initialized:
             return
+        if not self._world_frame_ok(msg, "odometry"):
+            with self.lock:
+                self.odometry_problem = "frame_id %r is not the world frame" % msg.header.frame_id
+            return
         p = msg.pose.pose.position
         if not _finite(p.x, p.y, p.z):
             rospy.logwarn_throttle(_WARN, "[%s] dropping non-finite odometry" % self.name)
             return
         with self.lock:
             self.odometry = (np.array([p.x, p.y, p.z]), rospy.get_time())
+            self.odometry_problem = ""
 
     def _on_goal(self, msg):
         if not self.is_initialized or not self._world_frame_ok(msg, "the goal"):
@@ -185,19 +198,38 @@ class MotionOptimizer(MotionCommands, Component):
         if msg.uav_name and msg.uav_name != name:
             rospy.logwarn_throttle(_WARN, "[%s] dropping a claim of %r on %s's topic" % (self.name, msg.uav_name, name))
             return
-        if not _finite(p.x, p.y, p.z, msg.search_phase):
+        r = msg.reference
+        if not _finite(p.x, p.y, p.z, msg.search_phase) or (msg.has_reference and not _finite(r.x, r.y, r.z)):
+            # The last good claim stays, ageing: its protected radius grows.
             rospy.logwarn_throttle(_WARN, "[%s] dropping a non-finite claim of %s" % (self.name, name))
             return
         with self.lock:
             self.claims[name] = (msg, rospy.get_time())
 
+    @staticmethod
+    def _claim_age(msg, received, now):
+        """Age [s] of a claim: since its stamp (a claim delayed on the way is as old as it is), at least since it
+        was received (a sender's clock ahead of ours does not make it younger)."""
+        return max(now - msg.header.stamp.to_sec(), now - received)
+
     def _fresh_neighbours(self, now):
+        """The formation's neighbours: claims up to claim_timeout old."""
         out = []
         for name in sorted(self.claims):
             msg, received = self.claims[name]
-            age = now - received
+            age = self._claim_age(msg, received, now)
             if age <= self.claim_timeout:
                 out.append(Neighbour(name, (msg.position.x, msg.position.y), msg.slot_index, msg.search_phase, age))
+        return out
+
+    def _obstacles(self, now):
+        """The safety filter's neighbours: every claim, with its intent and age (the filter drops the lost ones)."""
+        out = []
+        for name in sorted(self.claims):
+            msg, received = self.claims[name]
+            ref = (msg.reference.x, msg.reference.y) if msg.has_reference else None
+            age = self._claim_age(msg, received, now)
+            out.append(NeighbourObstacle(name, (msg.position.x, msg.position.y), ref, age))
         return out
 
     # -- the control tick ------------------------------------------------------------------------------------
@@ -209,9 +241,13 @@ class MotionOptimizer(MotionCommands, Component):
         with self.lock:
             now = rospy.get_time()
             if self.odometry is None or now - self.odometry[1] > self.odometry_timeout:
-                rospy.logwarn_throttle(
-                    _WARN, "[%s] no fresh odometry on %s: not controlling" % (self.name, self.odometry_topic)
+                hold = "no odometry on %s within %.2f s%s: nothing sent" % (
+                    self.odometry_topic,
+                    self.odometry_timeout,
+                    " (last dropped: %s)" % self.odometry_problem if self.odometry_problem else "",
                 )
+                rospy.logwarn_throttle(_WARN, "[%s] %s" % (self.name, hold))
+                self._set_hold_reason(hold)
                 return
             own = self.odometry[0]
             dt = 1.0 / self.control_rate if self.last_tick is None else min(1.0, max(0.0, now - self.last_tick))
@@ -226,15 +262,30 @@ class MotionOptimizer(MotionCommands, Component):
             )
             fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
             objects = self.objects[0] if fresh_objects else ()
-            result = self.controller.tick(own, self._fresh_neighbours(now), goal, dets, dt, objects)
+            neighbours, obstacles = self._fresh_neighbours(now), self._obstacles(now)
+            result = self.controller.tick(own, neighbours, goal, dets, dt, objects, obstacles)
             self.last_result = result
             if result.filter_reason:
                 rospy.logwarn_throttle(_WARN, "[%s] safety filter: %s" % (self.name, result.filter_reason))
-            send = self.controller.modes.motion_enabled and result.reference is not None
+            if result.lost_neighbours:
+                rospy.logwarn_throttle(
+                    _WARN,
+                    "[%s] no claim of %s for more than lost_timeout %.1f s: no longer avoided"
+                    % (
+                        self.name,
+                        ", ".join(result.lost_neighbours),
+                        self.controller.safety_filter.separation.lost_timeout,
+                    ),
+                )
+            motion = self.controller.modes.motion_enabled
+            send = motion and result.reference is not None
             if send:
                 self.last_reference = result.reference
             self._publish_claim(own, result)
             self._publish_cost(result)
+            self._set_hold_reason(
+                "safety filter refused even holding: %s" % result.filter_reason if motion and not send else ""
+            )
             if self.controller.modes.key() != self._published_key:
                 self._publish_state()
             markers = self._markers(own, result) if self.pub_markers.get_num_connections() > 0 else None
@@ -242,6 +293,12 @@ class MotionOptimizer(MotionCommands, Component):
             self.pub_markers.publish(markers)
         if send:
             self._send_reference(result.reference, result.heading, decision_stamp)
+
+    def _set_hold_reason(self, reason):
+        """The state's hold_reason, published at once when it changes (under the lock)."""
+        if reason != self.hold_reason:
+            self.hold_reason = reason
+            self._publish_state()
 
     def _send_reference(self, position, heading, decision_stamp):
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
@@ -266,6 +323,9 @@ class MotionOptimizer(MotionCommands, Component):
         msg.position = _point(own)
         slot = result.slot_position
         msg.slot_position = _point(None if slot is None else (slot[0], slot[1], self.controller.formation_height))
+        msg.has_reference = self.last_reference is not None
+        if msg.has_reference:
+            msg.reference = _point(self.last_reference)
         self.pub_claim.publish(msg)
 
     def _markers(self, own, result):
@@ -318,6 +378,7 @@ class MotionOptimizer(MotionCommands, Component):
         msg.cost = res.cost if res is not None else _NAN
         msg.cost_term_names = list(res.term_names) if res is not None else list(TERM_NAMES)
         msg.cost_terms = list(res.term_values) if res is not None else [0.0] * len(TERM_NAMES)
+        msg.hold_reason = self.hold_reason
         return msg
 
     def _publish_state(self):

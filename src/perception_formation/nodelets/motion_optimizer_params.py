@@ -38,6 +38,10 @@ def _is_xy(c):
     return isinstance(c, list) and len(c) == 2 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in c)
 
 
+def _finite_nonnegative(x):
+    return math.isfinite(x) and x >= 0
+
+
 PARAMS = (
     Param("variant", str, "irprop_plus", one_of(VARIANTS)),
     Param("rate/control", float, 5.0, within(0, 100, "[Hz]")),
@@ -48,6 +52,15 @@ PARAMS = (
     Param("reference_output", str, "service", one_of(REFERENCE_OUTPUTS)),
     Param("reference_timeout", float, 0.5, positive("[s]")),
     Param("claim_timeout", float, 2.0, positive("[s]")),
+    Param(
+        "lost_timeout",
+        float,
+        5.0,
+        Rule(
+            lambda t, v: math.isfinite(t) and t >= v["claim_timeout"],
+            "[s] >= claim_timeout: a silent neighbour stays an obstacle this long, then it is dropped with a warning",
+        ),
+    ),
     Param("goal_timeout", float, 3.0, positive("[s] (also the age limit of the fused objects)")),
     Param("odometry_timeout", float, 1.0, positive("[s]")),
     Param("detections_timeout", float, 1.0, positive("[s]")),
@@ -100,7 +113,14 @@ PARAMS = (
     Param("safety_area/polygon", list, [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]]),
     Param("safety_area/min_z", float, 0.5),
     Param("safety_area/max_z", float, 20.0),
+    Param("safety_area/margin", float, 0.0, Rule(lambda m, _: _finite_nonnegative(m), "[m] finite, >= 0")),
     Param("safety_distance", float, 1.5, nonnegative("[m]")),
+    Param(
+        "neighbour_max_speed",
+        float,
+        2.0,
+        Rule(lambda s, _: _finite_nonnegative(s), "[m/s] finite, >= 0"),
+    ),
     Param("max_step", float, 3.0, positive("[m]")),
 )
 
@@ -158,7 +178,14 @@ def _safety_filter(v, full_name):
             "parameter %s = %r is outside the safety area's height band [%r, %r]"
             % (full_name("formation_height"), height, area.min_z, area.max_z)
         )
-    return SafetyFilter(area, v["safety_distance"], v["max_step"])
+    return SafetyFilter(
+        area,
+        v["safety_distance"],
+        v["max_step"],
+        area_margin=v["safety_area/margin"],
+        neighbour_speed=v["neighbour_max_speed"],
+        lost_timeout=v["lost_timeout"],
+    )
 
 
 def build_controller(v, uav_name, uav_names, full_name):

@@ -8,6 +8,7 @@ import pytest
 
 from perception_formation.control import motion_modes as mm
 from perception_formation.control.formation_controller import FormationController, FormationTarget, Neighbour
+from perception_formation.control.neighbour_obstacles import NeighbourObstacle
 from perception_formation.control.optimizer import FormationOptimizer
 from perception_formation.control.safety_filter import SafetyFilter
 from perception_formation.control.search_circle import SearchCircle, circular_mean, wrap_phase
@@ -190,6 +191,52 @@ def test_every_drone_gets_a_distinct_slot_in_closed_loop_and_keeps_the_safety_di
     for n in UAVS:
         assert np.linalg.norm(pos[n] - [10.0, 5.0]) == pytest.approx(4.0, abs=0.1)
     assert min_dist >= 1.5
+
+
+def _step_towards_east(obstacles, neighbours=()):
+    """uav1 at the origin, formation goal 20 m east: the reference of one tick, given the safety filter's obstacles."""
+    ctrl = make_controller()
+    ctrl.modes.set_mode(mm.FORM_FORMATION)
+    return ctrl.tick((0.0, 0.0, 5.0), list(neighbours), FormationTarget((20.0, 0.0, 0.0), 1.0), [], 0.2, (), obstacles)
+
+
+def _to_segment(point, a, b):
+    p, a, b = (np.asarray(v, dtype=float)[:2] for v in (point, a, b))
+    d = b - a
+    t = 0.0 if not d.any() else min(1.0, max(0.0, float(np.dot(p - a, d) / np.dot(d, d))))
+    return float(np.linalg.norm(p - (a + t * d)))
+
+
+def test_a_neighbours_claim_age_and_intent_limit_the_step():
+    free = _step_towards_east([]).reference
+    assert 1.6 < free[0] <= 3.0 and abs(free[1]) < 0.2
+    # uav2 claimed (6, 4) and was sent to (6, 0): fresh, its capsule (radius 1.5 m) is > 3.8 m from the path.
+    fresh = _step_towards_east([NeighbourObstacle("uav2", (6.0, 4.0), (6.0, 0.0), 0.0)])
+    np.testing.assert_allclose(fresh.reference, free)
+    # The same claim 1.5 s old: radius 1.5 + 2 m/s x 1.5 s = 4.5 m, so the step stops 4.5 m short of (6, 0).
+    aged = _step_towards_east([NeighbourObstacle("uav2", (6.0, 4.0), (6.0, 0.0), 1.5)])
+    assert 4.5 <= _to_segment(aged.reference, (6.0, 4.0), (6.0, 0.0)) < 4.5 + 1e-3
+    assert aged.reference[0] < free[0] - 0.5 and "uav2" in aged.filter_reason
+    # Without its intent, the aged disc around (6, 4) is > 4.5 m from the path: no limit.
+    no_intent = _step_towards_east([NeighbourObstacle("uav2", (6.0, 4.0), None, 1.5)])
+    np.testing.assert_allclose(no_intent.reference, free)
+
+
+def test_a_silent_neighbour_is_avoided_until_lost_timeout_then_reported_lost():
+    free = _step_towards_east([]).reference
+    # Claimed at (4, 0) 4 s ago: radius 1.5 + 2 x 4 = 9.5 m covers the drone; moving east comes closer: hold.
+    silent = _step_towards_east([NeighbourObstacle("uav2", (4.0, 0.0), None, 4.0)])
+    np.testing.assert_allclose(silent.reference, (0.0, 0.0, 5.0), atol=1e-9)
+    assert silent.lost_neighbours == []
+    # After lost_timeout (5 s) it is dropped, and reported for the warning.
+    lost = _step_towards_east([NeighbourObstacle("uav2", (4.0, 0.0), None, 5.5)])
+    assert lost.lost_neighbours == ["uav2"]
+    np.testing.assert_allclose(lost.reference, free)
+
+
+def test_without_obstacles_the_neighbours_positions_and_ages_are_the_obstacles():
+    res = _step_towards_east(None, [Neighbour("uav2", (6.0, 0.0), age=1.5)])
+    assert 4.5 <= _to_segment(res.reference, (6.0, 0.0), (6.0, 0.0)) < 4.5 + 1e-3
 
 
 def test_face_centroid_heading_points_at_the_formation_centre():

@@ -81,6 +81,8 @@ def test_motion_optimizer_defaults_build_the_controller():
     assert ctrl.formation_height == 5.0 and ctrl.observation_model is None
     assert ctrl.modes.search_radius == 2.0 and ctrl.search_formation_radius == 4.0
     assert ctrl.safety_filter.safety_distance == 1.5
+    separation = ctrl.safety_filter.separation
+    assert (separation.max_speed, separation.lost_timeout, ctrl.safety_filter.area_margin) == (2.0, 5.0, 0.0)
     values = _load(PARAMS, observation__weight=3.0, observation__camera__width=320, observation__camera__height=240)
     model = build_controller(values, "uav1", ["uav1"], _full).observation_model
     assert (
@@ -106,6 +108,9 @@ def test_motion_optimizer_defaults_build_the_controller():
         ("observation/camera/fx", -1.0, "observation/camera/fx"),
         ("rate/control", 0.0, "rate/control"),
         ("cost/goal_width", 0.0, "cost/goal_width"),
+        ("lost_timeout", 1.0, "lost_timeout"),
+        ("neighbour_max_speed", -1.0, "neighbour_max_speed"),
+        ("safety_area/margin", -0.5, "safety_area/margin"),
     ],
 )
 def test_motion_optimizer_refuses_a_bad_parameter_naming_it(key, value, named):

@@ -38,10 +38,6 @@ def _is_xy(c):
     return isinstance(c, list) and len(c) == 2 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in c)
 
 
-def _finite_nonnegative(x):
-    return math.isfinite(x) and x >= 0
-
-
 PARAMS = (
     Param("variant", str, "irprop_plus", one_of(VARIANTS)),
     Param("rate/control", float, 5.0, within(0, 100, "[Hz]")),
@@ -57,7 +53,7 @@ PARAMS = (
         float,
         5.0,
         Rule(
-            lambda t, v: math.isfinite(t) and t >= v["claim_timeout"],
+            lambda t, v: t >= v["claim_timeout"],
             "[s] >= claim_timeout: a silent neighbour stays an obstacle this long, then it is dropped with a warning",
         ),
     ),
@@ -113,13 +109,13 @@ PARAMS = (
     Param("safety_area/polygon", list, [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]]),
     Param("safety_area/min_z", float, 0.5),
     Param("safety_area/max_z", float, 20.0),
-    Param("safety_area/margin", float, 0.0, Rule(lambda m, _: _finite_nonnegative(m), "[m] finite, >= 0")),
+    Param("safety_area/margin", float, 0.0, nonnegative("[m] references and their paths stay this far inside")),
     Param("safety_distance", float, 1.5, nonnegative("[m]")),
     Param(
         "neighbour_max_speed",
         float,
         2.0,
-        Rule(lambda s, _: _finite_nonnegative(s), "[m/s] finite, >= 0"),
+        nonnegative("[m/s] a neighbour's protected radius grows by this times its claim's age"),
     ),
     Param("max_step", float, 3.0, positive("[m]")),
 )

@@ -31,7 +31,7 @@ motion_optimizer:
   heading: 0.0                  # [rad]
   reference_output: service     # service (control_manager/reference srv) or topic
   reference_timeout: 0.5        # [s] a reference call hanging longer is abandoned
-  claim_timeout: 2.0            # [s] a neighbour's claim older than this is absent
+  claim_timeout: 2.0            # [s] older claims are out of the formation (the safety filter: lost_timeout)
   goal_timeout: 3.0             # [s]
   odometry_timeout: 1.0         # [s]
   optimisation:

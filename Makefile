@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 ROS_PY := /usr/bin/python3
 
-.PHONY: all bootstrap build test unit integration bench demo lint format clean
+.PHONY: all bootstrap build test unit integration bench demo lint format clean cleanroom
 
 all: build
 
@@ -24,6 +24,10 @@ bench: build
 DEMO_OUT ?= $(CURDIR)/output/demo
 demo: build
 	@source .catkin_ws/devel/setup.bash && rosrun perception_formation mission --out $(DEMO_OUT) $(DEMO_ARGS)
+
+# A brand-new Debian 12 root (tools/cleanroom.sh): CLEANROOM_CMD (default `make test`) on the committed HEAD.
+cleanroom:
+	@bash tools/cleanroom.sh
 
 lint:
 	@$(ROS_PY) tools/run_tests.py --only lint

@@ -26,11 +26,19 @@
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>mrs_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rosnode</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosbash</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rostopic</exec_depend>
+  <exec_depend>rosparam</exec_depend>
+  <exec_depend>rosservice</exec_depend>
+  <exec_depend>rospack</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>message_filters</exec_depend>
-  <exec_depend>cv_bridge</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
@@ -39,6 +47,11 @@
   <exec_depend>tmux</exec_depend>
   <exec_depend>rviz</exec_depend>
 
+  <!-- tools/dependencies.tsv lists the same keys (test/unit/test_dependency_manifest.py checks) and what has none -->
   <test_depend>rostest</test_depend>
+  <test_depend>genpy</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-catkin-tools</test_depend>
+  <test_depend>iproute2</test_depend>
 </package>

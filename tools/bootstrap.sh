@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what perception_formation needs, creates its catkin workspace and builds it with the ROS interpreter.
-# Idempotent: when nothing changed it only checks and returns within seconds.
+# What it installs is the manifest tools/dependencies.tsv (its "core" rows); `bootstrap.sh --list [debian12|ubuntu2004]`
+# prints those packages. Idempotent: when nothing changed it only checks and returns within seconds.
 #   Debian 12: ROS 1 (Noetic code base) from Debian's own packages, interpreter /usr/bin/python3.
 #   Ubuntu 20.04: ROS Noetic from /opt/ros/noetic (packages ros-noetic-*), interpreter /usr/bin/python3.
 # Environment: PF_WS (workspace, default <repo>/.catkin_ws), PF_SKIP_APT=1 (never call apt-get).
@@ -11,35 +12,42 @@ ws=${PF_WS:-$repo/.catkin_ws}
 ros_python=/usr/bin/python3
 log() { printf '[bootstrap] %s\n' "$*"; }
 
+manifest=$repo/tools/dependencies.tsv
+# The packages of the manifest's core rows for one system: column 4 (debian12) or 5 (ubuntu2004), '-' skipped.
+manifest_packages() {
+  awk -F'\t' -v col="$1" '!/^#/ && NF >= 7 && $3 == "core" && $col != "-" { n = split($col, p, " ");
+    for (i = 1; i <= n; i++) if (!seen[p[i]]++) print p[i] }' "$manifest"
+}
+
+if [ "${1:-}" = --list ] && [ -n "${2:-}" ]; then
+  case "$2" in
+    debian12) manifest_packages 4 ;;
+    ubuntu2004) manifest_packages 5 ;;
+    *) log "--list: debian12 or ubuntu2004, not $2"; exit 2 ;;
+  esac
+  exit 0
+fi
+
 . /etc/os-release
 case "${ID}:${VERSION_ID:-}" in
-  debian:12*)
-    ros_setup=""
-    pkgs=(ros-core-dev catkin catkin-tools python3-catkin-pkg python3-rospy python3-rostest python3-roslaunch
-          python3-rosbag python3-rosnode python3-rostopic python3-rosservice python3-message-filters
-          python3-cv-bridge python3-tf2-ros ros-message-generation ros-message-runtime
-          ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-nav-msgs ros-visualization-msgs ros-std-srvs
-          libstd-srvs-dev libvisualization-msgs-dev libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
-          python3-std-srvs python3-visualization-msgs python3-nav-msgs python3-sensor-msgs python3-geometry-msgs
-          python3-opencv python3-scipy python3-numpy python3-yaml python3-matplotlib python3-pytest python3-venv
-          tmux tmuxinator)
-    ;;
-  ubuntu:20.04*)
-    ros_setup=/opt/ros/noetic/setup.bash
-    pkgs=(ros-noetic-ros-base ros-noetic-rostest ros-noetic-cv-bridge ros-noetic-tf2-ros ros-noetic-message-filters
-          ros-noetic-nav-msgs ros-noetic-sensor-msgs ros-noetic-visualization-msgs ros-noetic-std-srvs
-          ros-noetic-rosbag python3-catkin-tools python3-opencv python3-scipy python3-numpy python3-yaml
-          python3-matplotlib python3-pytest python3-venv tmux tmuxinator)
-    ;;
+  debian:12*) system=debian12; column=4; ros_setup="" ;;
+  ubuntu:20.04*) system=ubuntu2004; column=5; ros_setup=/opt/ros/noetic/setup.bash ;;
   *)
     log "unsupported system ${PRETTY_NAME:-$ID}: supported are Debian 12 and Ubuntu 20.04 + ROS Noetic"
     exit 1
     ;;
 esac
+[ "${1:-}" = --list ] && { manifest_packages "$column"; exit 0; }
+mapfile -t pkgs < <(manifest_packages "$column")
 
+# One dpkg-query for all packages: fast when nothing is missing.
+declare -A installed=()
+while read -r name state; do
+  [ "$state" = installed ] && installed[$name]=1
+done < <(dpkg-query -W -f='${Package} ${db:Status-Status}\n' "${pkgs[@]}" 2>/dev/null || true)
 missing=()
 for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  [ -n "${installed[$p]:-}" ] || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "${PF_SKIP_APT:-0}" = 1 ]; then

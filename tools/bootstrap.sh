@@ -59,7 +59,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   fi
   log "installing ${#missing[@]} system packages: ${missing[*]}"
   $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq -o DPkg::Lock::Timeout=600 --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
 [ -n "$ros_setup" ] && { set +u; . "$ros_setup"; set -u; }

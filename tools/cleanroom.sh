@@ -35,7 +35,7 @@ fi
 if ! command -v mmdebstrap >/dev/null; then
   log "installing mmdebstrap on this host"
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends mmdebstrap >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq -o DPkg::Lock::Timeout=600 --no-install-recommends mmdebstrap >/dev/null
 fi
 
 # The root reaches the Debian mirror this host uses (the first one named in its apt sources), else deb.debian.org.

@@ -51,9 +51,10 @@ security=${security:-http://deb.debian.org/debian-security}
 mkdir -p "$cache"
 if [ ! -s "$base" ] || [ "${PF_CLEANROOM_REFRESH:-0}" = 1 ]; then
   log "building the Debian 12 base ($packages) from $debian into $base"
-  mmdebstrap --quiet --variant=apt --include="${packages#apt,}" bookworm "$base.part" \
+  partial=${base%.tar}.partial.tar  # mmdebstrap writes a tarball when the name ends in .tar
+  mmdebstrap --quiet --variant=apt --include="${packages#apt,}" bookworm "$partial" \
     "deb $debian bookworm main" "deb $debian bookworm-updates main" "deb $security bookworm-security main"
-  mv "$base.part" "$base"
+  mv "$partial" "$base"
 else
   log "reusing the Debian 12 base $base ($(date -r "$base" '+%F %T'))"
 fi

@@ -15,8 +15,18 @@ import subprocess
 import sys
 import time
 
+import dependency_scan
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WS = os.environ.get("PF_WS", os.path.join(REPO, ".catkin_ws"))
+
+
+def pypi_pin(name):
+    """name==version of a PyPI tool, from the manifest tools/dependencies.tsv (its scope "pypi" rows)."""
+    for row in dependency_scan.read_manifest():
+        if row["scope"] == "pypi" and row["name"] == name:
+            return row["debian12"]
+    raise KeyError("tools/dependencies.tsv has no pypi row %s" % name)
 
 
 def ros_env():
@@ -42,22 +52,56 @@ def run(cmd, env=None, timeout=None):
     return code, output
 
 
-def pytest_counts(output):
-    """(passed, failed) from pytest's closing line."""
+class Stage:
+    """One line of the summary. Its status says what happened: a stage where every test was skipped, or that could
+    not run on this machine (ABSENT), is never shown as passed."""
+
+    def __init__(self, name, passed=0, failed=0, skipped=0, absent=None):
+        self.name, self.passed, self.failed, self.skipped, self.absent = name, passed, failed, skipped, absent
+
+    @property
+    def status(self):
+        if self.absent:
+            return "ABSENT"
+        if self.failed:
+            return "FAILED"
+        if self.passed:
+            return "passed"
+        return "SKIPPED" if self.skipped else "NOTHING RAN"
+
+    def line(self):
+        note = " (%s)" % self.absent if self.absent else ""
+        return "%-58s %4d passed %3d failed %3d skipped  %s%s" % (
+            self.name,
+            self.passed,
+            self.failed,
+            self.skipped,
+            self.status,
+            note,
+        )
+
+
+def pytest_stage(name, code, output):
+    """A stage from pytest's closing line and exit code (5: nothing collected, a failure here)."""
     tail = output.strip().splitlines()[-1] if output.strip() else ""
-    passed = sum(int(n) for n in re.findall(r"(\d+) passed", tail))
-    failed = sum(int(n) for n in re.findall(r"(\d+) (?:failed|error|errors)\b", tail))
-    return passed, failed
+    count = {key: sum(int(n) for n in re.findall(r"(\d+) %s\b" % key, tail)) for key in _PYTEST_KEYS}
+    stage = Stage(name, count["passed"], count["failed"] + count["error"] + count["errors"], count["skipped"])
+    if code != 0 and not stage.failed:
+        stage.failed = 1
+    return stage
 
 
-def rostest_counts(output):
+_PYTEST_KEYS = ("passed", "failed", "error", "errors", "skipped")
+
+
+def rostest_stage(name, code, output):
     tests = re.findall(r"\* TESTS: (\d+)", output)
     errors = re.findall(r"\* ERRORS: (\d+)", output)
     failures = re.findall(r"\* FAILURES: (\d+)", output)
     if not tests:
-        return 0, 1
+        return Stage(name, 0, 1)
     total, bad = int(tests[-1]), int(errors[-1]) + int(failures[-1])
-    return total - bad, bad
+    return Stage(name, total - bad, bad or int(code != 0))
 
 
 def main():
@@ -72,20 +116,18 @@ def main():
     args = parser.parse_args()
     stages = args.only or ["unit", "ros", "integration", "py38", "lint"]
     env = ros_env()
-    results = []  # (stage, passed, failed, note)
+    results = []
 
     if "unit" in stages:
         code, out = run(
-            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test/unit"],
+            [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"],
             env=dict(env, PYTHONPATH=os.path.join(REPO, "src")),
         )
-        passed, failed = pytest_counts(out)
-        results.append(("unit (pytest, ROS interpreter)", passed, failed or int(code not in (0,)), ""))
+        results.append(pytest_stage("unit (pytest, ROS interpreter)", code, out))
 
     if "ros" in stages:
-        code, out = run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test/ros"], env=env)
-        passed, failed = pytest_counts(out)
-        results.append(("ros interfaces (pytest)", passed, failed or int(code != 0), ""))
+        code, out = run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"], env=env)
+        results.append(pytest_stage("ros interfaces (pytest)", code, out))
 
     if "integration" in stages:
         for test_file in sorted(glob.glob(os.path.join(REPO, "test", "integration", "*.test"))):
@@ -93,17 +135,14 @@ def main():
             if args.pattern and args.pattern not in name:
                 continue
             code, out = run(["rostest", "--text", "perception_formation", name], env=env, timeout=900)
-            passed, failed = rostest_counts(out)
-            if code != 0 and failed == 0:
-                failed = 1
-            results.append(("rostest " + name, passed, failed, ""))
+            results.append(rostest_stage("rostest " + name, code, out))
 
     if "py38" in stages:
         code, out = run(["bash", os.path.join(REPO, "tools", "setup_py38.sh")], timeout=1200)
         if code == 3:
-            results.append(("python 3.8 (Ubuntu 20.04 libs)", 0, 0, "ABSENT: no Python 3.8 on this machine"))
+            results.append(Stage("python 3.8 (Ubuntu 20.04 libs)", absent="no Python 3.8 on this machine"))
         elif code != 0:
-            results.append(("python 3.8 venv set-up", 0, 1, "could not create .venv38"))
+            results.append(Stage("python 3.8 venv set-up (could not create .venv38)", 0, 1))
         else:
             py38 = os.path.join(REPO, ".venv38", "bin", "python")
             files = [
@@ -114,51 +153,39 @@ def main():
             files += [f for f in glob.glob(os.path.join(REPO, "scripts", "*")) if os.path.isfile(f)]
             code, out = run([py38, os.path.join(REPO, "tools", "py38_syntax_check.py")] + files)
             results.append(
-                ("python 3.8 syntax of %d files" % len(files), len(files) if code == 0 else 0, int(code != 0), "")
+                Stage("python 3.8 syntax of %d files" % len(files), len(files) if code == 0 else 0, int(code != 0))
             )
             unit_env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS", "PYTHON", "CMAKE"))}
             unit_env["PYTHONPATH"] = os.path.join(REPO, "src")
             unit_env["PYTHONDONTWRITEBYTECODE"] = "1"
-            code, out = run([py38, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test/unit"], env=unit_env)
-            passed, failed = pytest_counts(out)
-            results.append(
-                ("unit under python 3.8 + numpy 1.17/OpenCV 4.2/scipy 1.3", passed, failed or int(code != 0), "")
-            )
+            code, out = run([py38, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"], env=unit_env)
+            results.append(pytest_stage("unit, python 3.8 + Ubuntu 20.04's numpy/OpenCV/scipy/mpl", code, out))
 
     if "lint" in stages:
         ruff = os.path.join(WS, "tools-venv", "bin", "ruff")
-        if not os.path.exists(ruff):
+        pin = pypi_pin("ruff")
+        if not os.path.exists(ruff) or run([ruff, "--version"])[1].split()[-1:] != pin.split("==")[1:]:
             run([sys.executable, "-m", "venv", os.path.join(WS, "tools-venv")])
-            run(
-                [
-                    os.path.join(WS, "tools-venv", "bin", "pip"),
-                    "install",
-                    "-q",
-                    "--disable-pip-version-check",
-                    "ruff==0.8.6",
-                ]
-            )
+            pip = os.path.join(WS, "tools-venv", "bin", "pip")
+            run([pip, "install", "-q", "--disable-pip-version-check", pin])
         code_check, _ = run([ruff, "check", "."])
         code_format, _ = run([ruff, "format", "--check", "."])
-        results.append(
-            (
-                "ruff check + format --check",
-                int(code_check == 0) + int(code_format == 0),
-                int(code_check != 0) + int(code_format != 0),
-                "",
-            )
-        )
+        passed = int(code_check == 0) + int(code_format == 0)
+        results.append(Stage("ruff check + format --check", passed, 2 - passed))
 
     print("\n==================== make test summary ====================")
-    total_passed = total_failed = 0
-    for stage, passed, failed, note in results:
-        total_passed += passed
-        total_failed += failed
-        print("%-62s %4d passed %3d failed  %s" % (stage, passed, failed, note))
+    for stage in results:
+        print(stage.line())
+    total_passed = sum(stage.passed for stage in results)
+    total_failed = sum(stage.failed for stage in results)
+    total_skipped = sum(stage.skipped for stage in results)
+    not_run = [stage.name for stage in results if stage.status in ("SKIPPED", "ABSENT", "NOTHING RAN")]
+    if not_run:
+        print("stages that did not run a test: %s" % "; ".join(not_run))
     if total_passed == 0:
         print("no test ran: failing")
         total_failed = max(total_failed, 1)
-    print("summary: %d passed, %d failed" % (total_passed, total_failed))
+    print("summary: %d passed, %d failed, %d skipped" % (total_passed, total_failed, total_skipped))
     return 1 if total_failed else 0
 
 

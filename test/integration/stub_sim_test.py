@@ -15,6 +15,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Trigger
 
 from perception_formation.sim.flight import CONSTRAINTS, TAKEOFF_HEIGHT, predicted_travel_time
+from perception_formation.sim.simulation import CAMERA_OFFSET_FCU
 
 UAVS = ["uav1", "uav2", "uav3"]
 CAMERA_RATE = 30.0
@@ -181,8 +182,10 @@ class StubSimTest(unittest.TestCase):
         for u in UAVS:
             sim_rate = (len(got_stamps[u]) - 1) / (got_stamps[u][-1] - got_stamps[u][0])
             self.assertAlmostEqual(sim_rate, CAMERA_RATE, delta=0.1 * CAMERA_RATE, msg="%s %.1f Hz" % (u, sim_rate))
-            # the images travel with their camera_info; a busy test process may drop a few of the big ones
-            self.assertGreater(got[u], 0.7 * CAMERA_RATE * (sim1 - sim0), "%s: %d images" % (u, got[u]))
+            # Every image travels with its camera_info. Frames are lost only when this process cannot take the
+            # 3 x 30 x 0.9 MB/s in wall time and rospy's queues drop them; measured with 2 cores at load 16-26:
+            # 149-151 of 150 images per drone at real-time factors 0.27-0.86 (the simulation slows, not the transport).
+            self.assertGreater(got[u], 0.85 * CAMERA_RATE * (sim1 - sim0), "%s: %d images" % (u, got[u]))
             info = infos[u]
             self.assertEqual((info.width, info.height, info.distortion_model), (640, 480, "plumb_bob"))
             self.assertEqual(info.header.frame_id, "%s/rgbd_down/color_optical" % u)
@@ -191,8 +194,30 @@ class StubSimTest(unittest.TestCase):
         depth = depth_seen["uav2"]
         self.assertEqual((depth.encoding, depth.width, depth.height, depth.step), ("16UC1", 640, 480, 1280))
         values = np.frombuffer(depth.data, dtype="<u2")
-        # uav2 sits on the ground at its spawn: its camera is 8 cm above the grass, closer than the D435 can see
-        self.assertTrue(np.all(values == 0) or np.median(values[values > 0]) > 0)
+        # uav2 sits on the ground at its spawn: its camera is 8 cm above the grass, nearer than the 0.2 m minimum
+        self.assertEqual(np.count_nonzero(values), 0, "uav2's camera 8 cm above the ground sees depth")
+        self._check_depth_above_red_1()
+
+    def _check_depth_above_red_1(self):
+        """test_1 leaves uav1 hovering 1 m higher than the take-off height right above red_1 (a 0.3 m cube centred
+        on the ground at (5, 3)): its depth image is the ground at the camera's height with the cube's top 0.15 m
+        nearer, covering (0.3 f / d)^2 pixels, and 1 % of the pixels without data (missing_depth_fraction)."""
+        msg = rospy.wait_for_message("/uav1/rgbd_down/aligned_depth_to_color/image_raw", Image, timeout=10.0)
+        position = self._position("uav1")
+        self.assertLess(np.linalg.norm(position[:2] - [5.0, 3.0]), 0.1, "uav1 is not above red_1")
+        height = position[2] + CAMERA_OFFSET_FCU[2]
+        depth = np.frombuffer(msg.data, dtype="<u2").astype(float) / 1000.0
+        valid = depth[depth > 0]
+        self.assertAlmostEqual(1.0 - valid.size / depth.size, 0.01, delta=0.005)
+        self.assertAlmostEqual(np.median(valid), height, delta=0.01)
+        cube_top = height - 0.15
+        sigma = 0.005 + 0.002 * cube_top**2  # the sensor model's depth noise
+        on_cube = np.count_nonzero(np.abs(valid - cube_top) < 2.0 * sigma)
+        # 95 % of the cube's pixels lie within 2 sigma; its drawn outline and ground pixels 3.5 sigma off add ~8 %
+        expected = 0.99 * (0.3 * 615.0 / cube_top) ** 2
+        self.assertAlmostEqual(
+            on_cube / expected, 1.0, delta=0.15, msg="%d cube pixels, %.0f expected" % (on_cube, expected)
+        )
 
 
 if __name__ == "__main__":

@@ -36,6 +36,6 @@
   </group>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="pf_record" output="log"
-        args="-O $(arg bag) -e '/(uav[^/]*|[^/]+)/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|control_manager/reference_sent|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*' -x '.*image.*'"/>
+        args="-O $(arg bag) -e '/[^/]+/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|motion_optimizer/reference|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*|/mission/events' -x '.*image.*'"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find perception_formation)/rviz/simulation.rviz"/>
 </launch>

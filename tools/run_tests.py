@@ -3,8 +3,10 @@
 
 Stages: ROS-free unit tests (pytest, test/unit), interface tests that need the built messages (pytest, test/ros),
 integration tests (rostest, each test/integration/*.test with its own roscore), the same unit tests under Python 3.8
-with Ubuntu 20.04's numpy/OpenCV/scipy (when a Python 3.8 is present), a Python 3.8 syntax check of every Python
-file, and ruff. Run with the ROS interpreter; `make test` does.
+with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (when a Python 3.8 is present), a Python 3.8 syntax check of
+every Python file, and ruff. The summary gives passed/failed/skipped per stage; a stage whose tests were all skipped
+is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed. Run with the ROS interpreter;
+`make test` does.
 """
 
 import argparse
@@ -104,6 +106,24 @@ def rostest_stage(name, code, output):
     return Stage(name, total - bad, bad or int(code != 0))
 
 
+def print_summary(results):
+    """Print one line per stage and the closing line; 1 when anything failed or no test ran at all."""
+    print("\n==================== make test summary ====================")
+    for stage in results:
+        print(stage.line())
+    total_passed = sum(stage.passed for stage in results)
+    total_failed = sum(stage.failed for stage in results)
+    total_skipped = sum(stage.skipped for stage in results)
+    not_run = [stage.name for stage in results if stage.status in ("SKIPPED", "ABSENT", "NOTHING RAN")]
+    if not_run:
+        print("stages that did not run a test: %s" % "; ".join(not_run))
+    if total_passed == 0:
+        print("no test ran: failing")
+        total_failed = max(total_failed, 1)
+    print("summary: %d passed, %d failed, %d skipped" % (total_passed, total_failed, total_skipped))
+    return 1 if total_failed else 0
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -173,20 +193,7 @@ def main():
         passed = int(code_check == 0) + int(code_format == 0)
         results.append(Stage("ruff check + format --check", passed, 2 - passed))
 
-    print("\n==================== make test summary ====================")
-    for stage in results:
-        print(stage.line())
-    total_passed = sum(stage.passed for stage in results)
-    total_failed = sum(stage.failed for stage in results)
-    total_skipped = sum(stage.skipped for stage in results)
-    not_run = [stage.name for stage in results if stage.status in ("SKIPPED", "ABSENT", "NOTHING RAN")]
-    if not_run:
-        print("stages that did not run a test: %s" % "; ".join(not_run))
-    if total_passed == 0:
-        print("no test ran: failing")
-        total_failed = max(total_failed, 1)
-    print("summary: %d passed, %d failed, %d skipped" % (total_passed, total_failed, total_skipped))
-    return 1 if total_failed else 0
+    return print_summary(results)
 
 
 if __name__ == "__main__":

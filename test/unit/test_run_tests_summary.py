@@ -1,0 +1,52 @@
+"""The `make test` summary is honest: a stage whose tests were all skipped, or that could not run here, is never
+shown as passed, and the closing line stays 'summary: N passed, M failed, K skipped' (CI reads it)."""
+
+import os
+import re
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+
+import run_tests  # noqa: E402
+
+
+def test_pytest_stage_counts_passed_failed_and_skipped():
+    stage = run_tests.pytest_stage("unit", 0, "....s\n12 passed, 3 skipped in 1.2s\n")
+    assert (stage.passed, stage.failed, stage.skipped, stage.status) == (12, 0, 3, "passed")
+    stage = run_tests.pytest_stage("unit", 1, "1 failed, 2 passed, 1 error in 3.0s")
+    assert (stage.passed, stage.failed, stage.status) == (2, 2, "FAILED")
+
+
+def test_a_stage_where_everything_was_skipped_is_shown_as_skipped():
+    stage = run_tests.pytest_stage("ros", 0, "sss\n3 skipped in 0.1s\n")
+    assert stage.status == "SKIPPED"
+    assert stage.line().endswith("3 skipped  SKIPPED")
+
+
+def test_no_tests_collected_or_a_crash_is_a_failure():
+    assert run_tests.pytest_stage("unit", 5, "no tests ran in 0.01s").status == "FAILED"
+    assert run_tests.pytest_stage("unit", 2, "Interrupted: 1 error during collection").failed >= 1
+    assert run_tests.rostest_stage("rostest x.test", 1, "roslaunch died").status == "FAILED"
+
+
+def test_rostest_stage_reads_the_summary():
+    out = "SUMMARY\n * RESULT: FAIL\n * TESTS: 4\n * ERRORS: 0\n * FAILURES: 1\n"
+    stage = run_tests.rostest_stage("rostest a.test", 1, out)
+    assert (stage.passed, stage.failed) == (3, 1)
+
+
+def test_an_absent_stage_is_shown_as_absent_with_its_reason():
+    stage = run_tests.Stage("python 3.8", absent="no Python 3.8 on this machine")
+    assert stage.status == "ABSENT"
+    assert re.search(r"0 passed\s+0 failed\s+0 skipped\s+ABSENT \(no Python 3.8 on this machine\)$", stage.line())
+
+
+def test_summary_closing_line_and_exit_status(capsys):
+    stages = [run_tests.Stage("a", 5, 0, 1), run_tests.Stage("b", 0, 0, 4), run_tests.Stage("c", absent="why")]
+    assert run_tests.print_summary(stages) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert out[-1] == "summary: 5 passed, 0 failed, 5 skipped"
+    assert "b; c" in out[-2]
+    assert run_tests.print_summary([run_tests.Stage("a", 5, 1)]) == 1
+    assert run_tests.print_summary([run_tests.Stage("a", 0, 0, 3)]) == 1  # nothing ran
+    assert capsys.readouterr().out.strip().splitlines()[-1] == "summary: 0 passed, 1 failed, 3 skipped"

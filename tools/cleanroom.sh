@@ -2,7 +2,8 @@
 # `make cleanroom`: runs a README command on a brand-new minimal Debian 12, to prove that the bootstrap installs
 # everything (a green run on a used machine cannot show a missing install step).
 #   - builds (once; cached) a Debian 12 root with mmdebstrap from Debian's packages: apt, ca-certificates, make, git
-#   - adds what every installed Debian has and mmdebstrap leaves out: /etc/hosts, the host's /etc/resolv.conf
+#   - adds what every installed Debian has and mmdebstrap leaves out: /etc/hosts, the host's /etc/resolv.conf (and
+#     the host's local CAs of /usr/local/share/ca-certificates, for a network that intercepts TLS)
 #   - clones the current commit (HEAD; uncommitted changes are not in it) to /work/main, ../shared beside it
 #   - runs CLEANROOM_CMD (default `make test`) there with chroot as root, /proc /sys /dev /dev/pts /dev/shm bound
 #   - prints its output and a summary, always unmounts and removes the root, exits with the command's status
@@ -96,6 +97,12 @@ for fs in proc sys dev dev/pts dev/shm; do
   mount --bind "/$fs" "$root/$fs"
   mounted+=("$root/$fs")
 done
+# A network that intercepts TLS (a proxy's CA added to /usr/local/share/ca-certificates) needs its CA in the root
+# too, as the root's resolv.conf comes from the host: network configuration, not software.
+if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+  cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
+  chroot "$root" update-ca-certificates >/dev/null
+fi
 
 log "commit $commit; running in a clean Debian 12 root ($root): $cmd"
 output=$cache/cleanroom-last.log

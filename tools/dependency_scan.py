@@ -26,9 +26,9 @@ SCANNED_DIRS = ("tmux", "launch", "scripts", "tools", "bench", "test", "src", ".
 Use = collections.namedtuple("Use", "kind name where")
 
 BUILTINS = set(
-    """. : [ alias bg break builtin cd command continue declare disown echo eval exit export false fg getopts hash
-    jobs kill let local mapfile popd printf pushd pwd read readarray readonly return set shift shopt source test
-    times trap true type ulimit umask unalias unset wait""".split()
+    """. : [ alias bg break builtin caller cd command compgen complete continue declare disown echo eval exit export
+    false fg getopts hash jobs kill let local mapfile popd printf pushd pwd read readarray readonly return set shift
+    shopt source test times trap true type ulimit umask unalias unset wait""".split()
 )
 KEYWORDS = set("if then else elif fi do done while until in esac function select time ! { } [[ ]]".split())
 # Commands that start another command: (name, number of their own arguments to skip before it).

@@ -84,6 +84,7 @@ tar -C "$root" -xf "$base"
 printf '127.0.0.1\tlocalhost\n127.0.1.1\t%s\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' "$(hostname)" \
   >"$root/etc/hosts"
 cp -L /etc/resolv.conf "$root/etc/resolv.conf"
+echo force-unsafe-io >"$root/etc/dpkg/dpkg.cfg.d/pf-cleanroom-speed"  # no fsync: the root is thrown away
 mkdir -p "$root/work"
 git clone --quiet --no-checkout "$repo" "$root/work/main"
 git -C "$root/work/main" checkout --quiet --detach "$commit"

@@ -106,7 +106,7 @@ if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
 fi
 
 log "commit $commit; running in a clean Debian 12 root ($root): $cmd"
-output=$cache/cleanroom-last.log
+output=$cache/cleanroom-$(date +%Y%m%d-%H%M%S)-$$.log  # runs at the same time do not share a log
 start=$SECONDS
 set +e
 chroot "$root" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM=dumb \

@@ -102,7 +102,7 @@ done
 # too, as the root's resolv.conf comes from the host: network configuration, not software.
 if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
   cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
-  chroot "$root" update-ca-certificates >/dev/null
+  chroot "$root" update-ca-certificates >/dev/null 2>&1 || log "warning: update-ca-certificates failed in the root"
 fi
 
 log "commit $commit; running in a clean Debian 12 root ($root): $cmd"

@@ -17,6 +17,7 @@ REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 sys.path.insert(0, os.path.join(REPO, "tools"))
 
 import dependency_scan  # noqa: E402
+import shell_commands  # noqa: E402
 
 ROWS = dependency_scan.read_manifest()
 
@@ -94,7 +95,7 @@ tool=(ip netns)
 "${tool[@]}" add ns1 2>/dev/null && timeout 5 env -u A FOO=1 xvfb-run -a rosrun rviz rviz -d x.rviz
 echo "(not a command)" >&2; [ -f x ] || `hostname` | wc -l
 """
-    uses = dependency_scan.shell_uses(script, "snippet")
+    uses = shell_commands.shell_uses(script, "snippet")
     commands = [u.name for u in uses if u.kind == "command"]
     assert sorted(set(commands)) == sorted(
         ["dirname", "tmuxinator", "apt-get", "ip", "timeout", "env", "xvfb-run", "rosrun", "hostname", "wc"]
@@ -137,5 +138,5 @@ run("catkin", "build")
 
 
 def test_missing_reports_a_use_the_manifest_lacks():
-    uses = dependency_scan.shell_uses("rosrun perception_formation mission; gnuplot -p x", "Makefile:1")
+    uses = shell_commands.shell_uses("rosrun perception_formation mission; gnuplot -p x", "Makefile:1")
     assert [(u.kind, u.name) for u in dependency_scan.missing(uses, ROWS)] == [("command", "gnuplot")]

@@ -7,6 +7,8 @@
   <arg name="standalone" default="false"/>
   <arg name="custom_config" default=""/>
   <arg name="RUN_TYPE" default="simulation"/>
+  <arg name="required" default="false"
+       doc="false: one drone's crashed stack does not end the others' (the simulator stays required)"/>
   <arg name="first" value="$(eval arg('team').strip('[] ').split(',')[0].strip())"/>
   <arg name="rest" value="$(eval '[' + ','.join(n.strip() for n in arg('team').strip('[] ').split(',')[1:]) + ']')"/>
 
@@ -17,6 +19,7 @@
     <arg name="mrs_profile" value="$(arg mrs_profile)"/>
     <arg name="standalone" value="$(arg standalone)"/>
     <arg name="custom_config" value="$(arg custom_config)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
   <include if="$(eval arg('rest') != '[]')" file="$(find perception_formation)/launch/team.launch">
     <arg name="uav_names" value="$(arg uav_names)"/>
@@ -25,5 +28,6 @@
     <arg name="standalone" value="$(arg standalone)"/>
     <arg name="custom_config" value="$(arg custom_config)"/>
     <arg name="RUN_TYPE" value="$(arg RUN_TYPE)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
 </launch>

@@ -9,6 +9,8 @@
   <arg name="components" default="blob_det sens_fuse motion_optimizer"/>
   <arg name="custom_config" default="" doc="YAML file layered over the package's configs"/>
   <arg name="respawn" default="false"/>
+  <arg name="required" default="$(eval not arg('respawn'))"
+       doc="true: the death of this drone's process ends the whole launch (team.launch passes false)"/>
 
   <group ns="$(arg UAV_NAME)">
     <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
@@ -26,17 +28,17 @@
     <param name="motion_optimizer/mrs_profile" value="$(arg mrs_profile)" type="str"/>
 
     <node unless="$(arg standalone)" pkg="perception_formation" type="nodelet_manager" name="pf_manager"
-          output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)">
+          output="screen" required="$(arg required)" respawn="$(arg respawn)">
       <param name="components" value="$(arg components)"/>
     </node>
 
     <group if="$(arg standalone)">
       <node if="$(eval 'blob_det' in arg('components').split())" pkg="perception_formation" type="blob_det"
-            name="blob_det" output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)"/>
+            name="blob_det" output="screen" required="$(arg required)" respawn="$(arg respawn)"/>
       <node if="$(eval 'sens_fuse' in arg('components').split())" pkg="perception_formation" type="sens_fuse"
-            name="sens_fuse" output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)"/>
+            name="sens_fuse" output="screen" required="$(arg required)" respawn="$(arg respawn)"/>
       <node if="$(eval 'motion_optimizer' in arg('components').split())" pkg="perception_formation"
-            type="motion_optimizer" name="motion_optimizer" output="screen" required="$(eval not arg('respawn'))"
+            type="motion_optimizer" name="motion_optimizer" output="screen" required="$(arg required)"
             respawn="$(arg respawn)"/>
     </group>
   </group>

@@ -17,3 +17,8 @@ bool last_reference_accepted    # answer of the control manager to the last refe
 float64 cost                    # total cost at the last iterate
 string[] cost_term_names
 float64[] cost_terms            # value of each cost term, same order as cost_term_names
+uint32 tick_failures            # control ticks that raised (each sent nothing: the last safe reference holds)
+uint32 consecutive_tick_failures  # in a row; at failsafe/max_tick_failures motion goes off and hover is called
+uint32 callback_failures        # other callbacks and timers that raised (the message was dropped)
+uint32 failsafe_hovers          # times the failsafe switched motion off and called control_manager/hover
+string last_error               # the last exception or refused input caught ('' = none)

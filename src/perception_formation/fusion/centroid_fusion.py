@@ -35,7 +35,8 @@ ADDED_NOISE = 1e-3
 
 #: every tunable of the pipeline and its default (the nodelet's parameters map 1:1 onto these and take these
 #: defaults); q None = the mode's PROCESS_NOISE. measurement_noise is used in centroid_memory mode only,
-#: added_noise in object_map mode only.
+#: added_noise in object_map mode only. bounds: the InputBounds of the network filter and the caps of the own map
+#: (None = InputBounds' defaults).
 DEFAULTS = dict(
     mode=OBJECT_MAP,
     averaging=INFORMATION,
@@ -57,6 +58,7 @@ DEFAULTS = dict(
     tentative_timeout=2.0,
     min_radius=4.0,
     radius_scale=0.5,
+    bounds=None,
 )
 
 
@@ -102,6 +104,7 @@ class CentroidFusion:
             config.neighbour_timeout,
             config.max_extrapolation,
             JumpConfirmingGate(config.gate_chi2, config.confirm_count),
+            config.bounds,
         )
         self.memory = CentroidMemory(config.memory_size)
         self.spreads = collections.deque(maxlen=config.memory_size)
@@ -112,6 +115,8 @@ class CentroidFusion:
             config.object_process_noise,
             config.tentative_timeout,
             config.association_noise,
+            self.filter.bounds.max_detections,
+            self.filter.bounds.max_objects,
         )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.neighbour_objects = {}  # name -> (stamp, [MapObject])

@@ -4,17 +4,76 @@ A component is the rospy counterpart of an MRS nodelet. It never uses rospy's '~
 components share one process in the nodelet manager; instead every private name is resolved against the
 component's own name (e.g. /uav1/blob_det), so topics and parameters are identical whether the component runs
 alone (`rosrun perception_formation blob_det`) or inside the manager.
+
+Fail-safe (issue 18): every subscriber callback, timer and worker runs through `guarded`, so nothing it raises
+escapes (a rospy Timer ends its thread, a message_filters synchroniser stays locked), and input that fails its
+bounds is dropped with `drop`, a warning throttled per topic that names the topic and the field.
 """
 
 import sys
 import threading
+import time
+import traceback
 
 import rospy
 
 from perception_formation import mrs_profile
-from perception_formation.params import REQUIRED, Param, ParamError, Rule, load, non_empty, one_of
+from perception_formation.fusion.input_validation import InputBounds
+from perception_formation.params import REQUIRED, Param, ParamError, Rule, load, non_empty, one_of, refused
 
-__all__ = ["Component", "ParamError", "run_standalone"]
+__all__ = ["Component", "ParamError", "Throttle", "guarded", "run_standalone"]
+
+#: [s] between two warnings of the same kind (per component and topic or callback)
+WARN_PERIOD = 5.0
+
+
+class Throttle:
+    """True at most once per `period` [s] of wall time per key. rospy's *_throttle keys on the calling line, so
+    one shared logging helper would throttle every topic's warning together."""
+
+    def __init__(self, period=WARN_PERIOD):
+        self.period = period
+        self._last = {}
+        self._lock = threading.Lock()
+
+    def __call__(self, key):
+        now = time.monotonic()
+        with self._lock:
+            last = self._last.get(key)
+            if last is not None and now - last < self.period:
+                return False
+            self._last[key] = now
+            return True
+
+
+_THROTTLE = Throttle()
+
+
+def guarded(callback, what, log_name, on_error=None, on_success=None):
+    """`callback` wrapped so that no exception escapes it: one is logged (throttled per `what`, with its
+    traceback) and passed to on_error(err, text) (the component counts it); a normal return calls on_success()."""
+
+    def run(*args, **kwargs):
+        try:
+            result = callback(*args, **kwargs)
+        except Exception as err:  # everything: an escaping exception stops a timer or locks a synchroniser
+            text = "%s: %s" % (type(err).__name__, err)
+            if _THROTTLE((log_name, what)):
+                rospy.logerr("[%s] %s failed (%s)\n%s" % (log_name, what, text, traceback.format_exc()))
+            if on_error is not None:
+                try:
+                    on_error(err, text)
+                except Exception:  # the handler must not undo the guard
+                    if _THROTTLE((log_name, what, "on_error")):
+                        rospy.logerr(
+                            "[%s] handling the failure of %s failed\n%s" % (log_name, what, traceback.format_exc())
+                        )
+            return None
+        if on_success is not None:
+            on_success()
+        return result
+
+    return run
 
 
 def _lookup(full):
@@ -44,6 +103,20 @@ class Component:
             return name
         return rospy.names.ns_join(self.namespace, name)
 
+    # -- fail-safe ---------------------------------------------------------------------------------------------
+    def guarded(self, callback, what, on_error=None, on_success=None):
+        """guarded(callback, what) logged under this component's name."""
+        return guarded(callback, what, self.name, on_error, on_success)
+
+    def warn(self, key, text):
+        """A warning throttled per (component, key)."""
+        if _THROTTLE((self.name, key)):
+            rospy.logwarn("[%s] %s" % (self.name, text))
+
+    def drop(self, topic, problem):
+        """Log (throttled per topic) that a message on `topic` is dropped and why (`problem` names the field)."""
+        self.warn(("drop", topic), "dropping a message on %s: %s" % (topic, problem))
+
     # -- parameters --------------------------------------------------------------------------------------------
     def params(self, table):
         """{name: value} of every row of a params table, loaded from the private namespace and checked."""
@@ -53,6 +126,22 @@ class Component:
         """One private parameter (see params.checked); `check` a predicate on the value, `why` its description."""
         rule = Rule(lambda v, _: check(v), why) if check is not None else None
         return self.params([Param(key, kind, default, rule)])[key]
+
+    def load_input_bounds(self, safety_area=None, **fixed):
+        """InputBounds of the private dict parameter `input_bounds` (bound name -> value; the others keep their
+        defaults, see fusion.input_validation). `fixed`: bounds that another parameter of the component sets, so
+        refused in the dict (each fact in one place)."""
+        values = self.params([Param("input_bounds", dict, {})])["input_bounds"]
+        taken = sorted(set(values) & set(fixed))
+        if taken:
+            raise ParamError(
+                "parameter %s sets %s, which other parameters of %s set"
+                % (self.private("input_bounds"), ", ".join(taken), self.name)
+            )
+        try:
+            return InputBounds.from_dict(dict(values, **fixed), safety_area)
+        except ValueError as err:
+            raise refused(self.private("input_bounds"), err)
 
     def global_param(self, key, default=REQUIRED):
         """A parameter searched upwards from the component's namespace (e.g. uav_names, shared by all nodes)."""
@@ -99,9 +188,16 @@ class Component:
         return names
 
     def subscribe_to_others(self, topic, msg_class, callback, queue_size=1):
-        """One subscriber to /<other>/<topic> per other drone of self.uav_names; callback(msg, other's name)."""
+        """One subscriber to /<other>/<topic> per other drone of self.uav_names; callback(msg, other's name), guarded
+        (nodelets.base.guarded)."""
         return [
-            rospy.Subscriber("/%s/%s" % (other, topic), msg_class, callback, callback_args=other, queue_size=queue_size)
+            rospy.Subscriber(
+                "/%s/%s" % (other, topic),
+                msg_class,
+                self.guarded(callback, "the callback of /%s/%s" % (other, topic)),
+                callback_args=other,
+                queue_size=queue_size,
+            )
             for other in self.uav_names
             if other != self.uav_name
         ]

@@ -3,8 +3,10 @@
 Glue only: the per-frame computation is perception_formation.perception.blob_locator. Colour and aligned depth
 images are paired with an approximate-time synchroniser; camera_info is cached when it arrives; the camera pose
 is looked up in tf at the image's stamp. One DetectionArray is published per frame (also when empty) stamped with
-the image time, and none while camera_info or tf is missing. Frames that cannot be trusted (encoding, size,
-non-finite pose) are dropped with a throttled warning.
+the image time, and none while camera_info or tf is missing. Frames that cannot be trusted (encoding, size, data
+length, a stamp outside the window of now, non-finite pose) and camera_info that OpenCV would refuse are dropped
+with a throttled warning (bounds: parameter `input_bounds`, see fusion.input_validation); the stamp is checked
+before the tf lookup. Both callbacks are guarded: nothing raised in the synchroniser's callback escapes into it.
 """
 
 import message_filters
@@ -14,6 +16,7 @@ import tf2_ros
 from sensor_msgs.msg import CameraInfo, Image
 
 from perception_formation.msg import Detection, DetectionArray
+from perception_formation.nodelets import inputs
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.params import Param, Rule, at_least, non_empty, nonnegative, positive, within
 from perception_formation.perception.blob_detector import RETRIEVAL_MODES, BlobDetector, to_bgr
@@ -146,6 +149,7 @@ class BlobDet(Component):
         self.image_topic = self.relative(v["camera/image_topic"])
         self.depth_topic = self.relative(v["camera/depth_topic"])
         self.info_topic = self.relative(v["camera/info_topic"])
+        self.bounds = self.load_input_bounds()
         color_set = v["color_set"]
 
         detector = BlobDetector(
@@ -161,11 +165,13 @@ class BlobDet(Component):
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.pub_detections = rospy.Publisher(self.private("detections"), DetectionArray, queue_size=1)
         self.pub_debug = rospy.Publisher(self.private("debug_image"), Image, queue_size=1)
-        self.sub_info = rospy.Subscriber(self.info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        self.sub_info = rospy.Subscriber(
+            self.info_topic, CameraInfo, self.guarded(self.on_camera_info, "camera_info callback"), queue_size=1
+        )
         self.sub_image = message_filters.Subscriber(self.image_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sub_depth = message_filters.Subscriber(self.depth_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sync = message_filters.ApproximateTimeSynchronizer([self.sub_image, self.sub_depth], 10, self.sync_slop)
-        self.sync.registerCallback(self.on_rgbd)
+        self.sync.registerCallback(self.guarded(self.on_rgbd, "RGB-D frame callback"))
         rospy.loginfo(
             "[%s] colours %s (set %s), world frame %s, camera %s",
             self.name,
@@ -186,6 +192,10 @@ class BlobDet(Component):
     def on_camera_info(self, msg):
         if not self.is_initialized:
             return
+        problem = inputs.problem_of_camera_info(self.bounds, msg)
+        if problem is not None:
+            self.drop(self.info_topic, problem)
+            return
         key = (tuple(msg.K), tuple(msg.D), msg.width, msg.height, msg.distortion_model)
         with self.lock:
             if key == self._camera_key:
@@ -196,9 +206,7 @@ class BlobDet(Component):
                 CameraIntrinsics(msg.K, msg.D, msg.width, msg.height, msg.distortion_model), **self.noise
             )
         except ValueError as err:
-            rospy.logwarn_throttle(
-                _WARN_PERIOD, "[%s] ignoring camera_info on %s: %s" % (self.name, self.info_topic, err)
-            )
+            self.drop(self.info_topic, err)
             return
         with self.lock:
             self.camera, self._camera_key, self.camera_frame = camera, key, msg.header.frame_id
@@ -220,8 +228,19 @@ class BlobDet(Component):
         camera_frame = rgb_msg.header.frame_id or info_frame
         stamp = rgb_msg.header.stamp
         if not camera_frame or stamp.is_zero():
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: image without frame_id or stamp" % self.name)
+            self.drop(self.image_topic, "image without frame_id or stamp")
             return
+        size = (camera.intrinsics.width, camera.intrinsics.height)
+        for topic, image, encodings in (
+            (self.image_topic, rgb_msg, COLOR_ENCODINGS),
+            (self.depth_topic, depth_msg, DEPTH_ENCODINGS),
+        ):
+            problem = inputs.problem_of_image_stamp(self.bounds, image, rospy.get_time()) or inputs.problem_of_image(
+                self.bounds, image, encodings, size
+            )
+            if problem is not None:
+                self.drop(topic, problem)
+                return
         try:
             tf = self.tf_buffer.lookup_transform(
                 self.world_frame, camera_frame, stamp, rospy.Duration(self.tf_timeout)
@@ -238,7 +257,7 @@ class BlobDet(Component):
                 self.locator, camera, rgb_msg, depth_msg, tf, self.world_frame, self.uav_name, camera_frame
             )
         except ValueError as err:
-            rospy.logwarn_throttle(_WARN_PERIOD, "[%s] dropping frame: %s" % (self.name, err))
+            self.drop(self.image_topic, err)
             return
         self.pub_detections.publish(msg)
         if self.pub_debug.get_num_connections() > 0:

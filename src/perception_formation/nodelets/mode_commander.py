@@ -115,7 +115,8 @@ class ModeCommander(Component):
 
         threads = {}
         for key, (service, srv_type, request) in calls.items():
-            threads[key] = threading.Thread(target=work, args=(key, service, srv_type, request), daemon=True)
+            target = self.guarded(work, "calling %s" % service)
+            threads[key] = threading.Thread(target=target, args=(key, service, srv_type, request), daemon=True)
             threads[key].start()
         deadline = time.time() + self.service_timeout
         out = {}

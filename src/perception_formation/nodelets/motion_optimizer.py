@@ -11,9 +11,16 @@ Parameters: the table in motion_optimizer_params.
 `motion_optimizer/cost` is a std_msgs/Float64MultiArray: data = [total, smoothness, attraction, goal_dip,
 neighbours, observation], the labels in layout.dim[0].label (comma separated), for plotting.
 `motion_optimizer/markers` (published each control tick only while subscribed): markers.formation_markers.
+
+Fail-safe (issue 18): every input is checked against the bounds of parameter `input_bounds` (positions within the
+safety area plus a margin; see fusion.input_validation and nodelets.inputs) before anything is built from it, and
+dropped with a throttled warning naming the topic and the field. Every callback and timer is guarded
+(nodelets.base.guarded): a control tick that raises is logged, counted in the state (tick_failures, last_error)
+and sends nothing, so the control manager holds the last safe reference; after `failsafe/max_tick_failures`
+consecutive failures motion is switched off and `control_manager/hover` is called (failsafe_hovers).
 """
 
-import math
+import threading
 
 import numpy as np
 import rospy
@@ -22,12 +29,15 @@ from mrs_msgs.msg import ReferenceStamped
 from mrs_msgs.srv import ReferenceStampedSrvRequest
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from perception_formation import mrs_profile
 from perception_formation.control.cost import TERM_NAMES
+from perception_formation.control.formation import FormationInputError
 from perception_formation.control.formation_controller import FormationTarget, Neighbour
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, FormationGoal, MotionState
+from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.nodelets.motion_commands import MotionCommands
@@ -36,10 +46,6 @@ from perception_formation.nodelets.reference_sender import ReferenceSender
 
 _WARN = 5.0
 _NAN = float("nan")
-
-
-def _finite(*values):
-    return all(math.isfinite(v) for v in values)
 
 
 def _point(xyz):
@@ -72,7 +78,9 @@ class MotionOptimizer(MotionCommands, Component):
         self.goal_timeout = values["goal_timeout"]
         self.odometry_timeout = values["odometry_timeout"]
         self.detections_timeout = values["detections_timeout"]
+        self.max_tick_failures = values["failsafe/max_tick_failures"]
         self.controller = build_controller(values, self.uav_name, self.uav_names, self.private)
+        self.bounds = self.load_input_bounds(self.controller.safety_filter.area)
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def initialize(self):
@@ -86,6 +94,12 @@ class MotionOptimizer(MotionCommands, Component):
         self.last_result = None
         self.last_reference = None
         self._published_key = None
+        self.tick_failures = 0  # control ticks that raised, in total and in a row
+        self.consecutive_tick_failures = 0
+        self.callback_failures = 0  # other callbacks and timers that raised
+        self.failsafe_hovers = 0  # times the failsafe switched motion off and asked for hover
+        self.last_error = ""
+        self.hover_service = self.relative("control_manager/hover")
 
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
@@ -100,16 +114,25 @@ class MotionOptimizer(MotionCommands, Component):
         else:
             self.pub_reference = rospy.Publisher(reference_name, ReferenceStamped, queue_size=1)
 
+        self.goal_topic = self.relative("sens_fuse/goal")
+        self.detections_topic = self.relative("blob_det/detections")
+        self.estimate_topic = self.relative("sens_fuse/estimate")
         self.subscribers = [
-            rospy.Subscriber(self.odometry_topic, Odometry, self._on_odometry, queue_size=1),
-            rospy.Subscriber(self.relative("sens_fuse/goal"), FormationGoal, self._on_goal, queue_size=1),
-            rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self._on_detections, queue_size=1),
-            rospy.Subscriber(self.relative("sens_fuse/estimate"), CentroidEstimate, self._on_estimate, queue_size=1),
+            rospy.Subscriber(topic, kind, self._guarded(callback, "the callback of " + topic), queue_size=1)
+            for topic, kind, callback in (
+                (self.odometry_topic, Odometry, self._on_odometry),
+                (self.goal_topic, FormationGoal, self._on_goal),
+                (self.detections_topic, DetectionArray, self._on_detections),
+                (self.estimate_topic, CentroidEstimate, self._on_estimate),
+            )
         ]
-        self.subscribers += self.subscribe_to_others("motion_optimizer/claim", FormationClaim, self._on_claim)
+        self.subscribers += self.subscribe_to_others(
+            "motion_optimizer/claim", FormationClaim, self._guarded(self._on_claim, "a claim callback")
+        )
+        tick = self.guarded(self._on_control_timer, "the control tick", self._on_tick_failure, self._on_tick_success)
         self.timers = [
-            rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._on_control_timer),
-            rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._on_state_timer),
+            rospy.Timer(rospy.Duration(1.0 / self.control_rate), tick),
+            rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._guarded(self._on_state_timer, "the state timer")),
         ]
         self._advertise_commands()
         self._publish_state()
@@ -125,68 +148,82 @@ class MotionOptimizer(MotionCommands, Component):
     def _on_odometry(self, msg):
         if not self.is_initialized:
             return
-        p = msg.pose.pose.position
-        if not _finite(p.x, p.y, p.z):
-            rospy.logwarn_throttle(_WARN, "[%s] dropping non-finite odometry" % self.name)
+        problem = inputs.problem_of_odometry(self.bounds, msg, rospy.get_time())
+        if problem is not None:
+            self.drop(self.odometry_topic, problem)
             return
+        p = msg.pose.pose.position
         with self.lock:
             self.odometry = (np.array([p.x, p.y, p.z]), rospy.get_time())
 
     def _on_goal(self, msg):
-        if not self.is_initialized or not self._world_frame_ok(msg, "the goal"):
+        """The goal's centroid and radius (its covariance feeds nothing here)."""
+        if not self.is_initialized or not self._world_frame_ok(msg, self.goal_topic):
             return
         c = msg.centroid
         if not msg.valid:
             with self.lock:
                 self.goal = None
             return
-        if not _finite(c.x, c.y, c.z, msg.formation_radius):
-            rospy.logwarn_throttle(_WARN, "[%s] dropping a non-finite goal" % self.name)
+        stamp = msg.header.stamp.to_sec()
+        problem = (
+            (None if stamp <= rospy.get_time() + self.bounds.max_future else "stamp %.3f s is in the future" % stamp)
+            or self.bounds.problem_of_position((c.x, c.y, c.z), "centroid")
+            or self.bounds.problem_of_radius(msg.formation_radius)
+        )
+        if problem is not None:
+            self.drop(self.goal_topic, problem)
             return
         with self.lock:
             self.goal = (FormationTarget((c.x, c.y, c.z), msg.formation_radius), rospy.get_time(), msg.header.stamp)
 
-    def _world_frame_ok(self, msg, what):
+    def _world_frame_ok(self, msg, topic):
         if self.is_world_frame(msg.header.frame_id):
             return True
-        rospy.logwarn_throttle(
-            _WARN,
-            "[%s] dropping %s in frame %r (expected %s)" % (self.name, what, msg.header.frame_id, self.world_frame),
-        )
+        self.drop(topic, "frame_id %r is not the world frame %s" % (msg.header.frame_id, self.world_frame))
         return False
 
     def _on_detections(self, msg):
-        if not self.is_initialized or not self._world_frame_ok(msg, "detections"):
+        """The own detections, with SensFuse's checks (nodelets.inputs.detections, the maximum object height too)."""
+        if not self.is_initialized or not self._world_frame_ok(msg, self.detections_topic):
             return
-        points = [
-            (d.position.x, d.position.y, d.position.z)
-            for d in msg.detections
-            if _finite(d.position.x, d.position.y, d.position.z)
-        ]
+        if msg.uav_name and msg.uav_name != self.uav_name:
+            self.drop(self.detections_topic, "uav_name %r is not the own drone's" % msg.uav_name)
+            return
+        detections, problem, dropped = inputs.detections(self.bounds, msg, rospy.get_time())
+        if problem is not None:
+            self.drop(self.detections_topic, problem)
+            return
+        if dropped is not None:
+            self.warn(("detection", self.detections_topic), "dropping detections, the first: %s" % dropped)
+        points = np.array([position for _, position, _ in detections], dtype=float).reshape(-1, 3)
         with self.lock:
-            self.detections = (np.array(points).reshape(-1, 3), rospy.get_time())
+            self.detections = (points, rospy.get_time())
 
     def _on_estimate(self, msg):
         """The observation term's objects: the confirmed objects of the fused map the own SensFuse shares."""
-        if not self.is_initialized or not self._world_frame_ok(msg, "the fused estimate"):
+        if not self.is_initialized or not self._world_frame_ok(msg, self.estimate_topic):
             return
-        points = [
-            (o.position.x, o.position.y, o.position.z)
-            for o in msg.objects
-            if o.confirmed and _finite(o.position.x, o.position.y, o.position.z)
-        ]
+        problem = self.bounds.problem_of_count(len(msg.objects), self.bounds.max_objects, "objects")
+        problem = problem or self.bounds.problem_of_objects(inputs.estimate_objects(msg))
+        if problem is not None:
+            self.drop(self.estimate_topic, problem)
+            return
+        points = [(o.position.x, o.position.y, o.position.z) for o in msg.objects if o.confirmed]
+        points = np.array(points, dtype=float).reshape(-1, 3)
         with self.lock:
-            self.objects = (np.array(points).reshape(-1, 3), rospy.get_time())
+            self.objects = (points, rospy.get_time())
 
     def _on_claim(self, msg, name):
         if not self.is_initialized:
             return
-        p = msg.position
+        topic = "/%s/motion_optimizer/claim" % name
         if msg.uav_name and msg.uav_name != name:
-            rospy.logwarn_throttle(_WARN, "[%s] dropping a claim of %r on %s's topic" % (self.name, msg.uav_name, name))
+            self.drop(topic, "uav_name %r is not %s" % (msg.uav_name, name))
             return
-        if not _finite(p.x, p.y, p.z, msg.search_phase):
-            rospy.logwarn_throttle(_WARN, "[%s] dropping a non-finite claim of %s" % (self.name, name))
+        problem = inputs.problem_of_claim(self.bounds, msg, len(self.uav_names), rospy.get_time())
+        if problem is not None:
+            self.drop(topic, problem)
             return
         with self.lock:
             self.claims[name] = (msg, rospy.get_time())
@@ -226,7 +263,12 @@ class MotionOptimizer(MotionCommands, Component):
             )
             fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
             objects = self.objects[0] if fresh_objects else ()
-            result = self.controller.tick(own, self._fresh_neighbours(now), goal, dets, dt, objects)
+            try:
+                result = self.controller.tick(own, self._fresh_neighbours(now), goal, dets, dt, objects)
+            except FormationInputError as err:  # input the bounds let through: nothing is sent, the last holds
+                self.last_error = "formation refused its input: %s" % err
+                self.warn("formation input", "%s; holding the last reference" % self.last_error)
+                return
             self.last_result = result
             if result.filter_reason:
                 rospy.logwarn_throttle(_WARN, "[%s] safety filter: %s" % (self.name, result.filter_reason))
@@ -242,6 +284,48 @@ class MotionOptimizer(MotionCommands, Component):
             self.pub_markers.publish(markers)
         if send:
             self._send_reference(result.reference, result.heading, decision_stamp)
+
+    # -- fail-safe -------------------------------------------------------------------------------------------------
+    def _guarded(self, callback, what):
+        """A guarded callback whose failures are counted in the state."""
+        return self.guarded(callback, what, self._on_callback_failure)
+
+    def _on_callback_failure(self, _err, text):
+        with self.lock:
+            self.callback_failures += 1
+            self.last_error = text
+
+    def _on_tick_success(self):
+        with self.lock:
+            self.consecutive_tick_failures = 0
+
+    def _on_tick_failure(self, _err, text):
+        """A control tick raised: it sent nothing, so the control manager holds the last reference. After
+        max_tick_failures in a row, motion off and control_manager/hover."""
+        with self.lock:
+            self.tick_failures += 1
+            self.consecutive_tick_failures += 1
+            self.last_error = text
+            modes = self.controller.modes
+            trip = self.consecutive_tick_failures >= self.max_tick_failures and modes.motion_enabled
+            if trip:
+                modes.set_flag("motion", False)
+                self.failsafe_hovers += 1
+        if trip:
+            rospy.logerr(
+                "[%s] %d control ticks failed in a row (last: %s): motion off, calling %s"
+                % (self.name, self.consecutive_tick_failures, text, self.hover_service)
+            )
+            worker = threading.Thread(
+                target=self._guarded(self._call_hover, "the hover call"), name="failsafe_hover", daemon=True
+            )
+            worker.start()
+        self._publish_state()
+
+    def _call_hover(self):
+        response = rospy.ServiceProxy(self.hover_service, Trigger)()
+        log = rospy.loginfo if response.success else rospy.logerr
+        log("[%s] %s answered %s: %s" % (self.name, self.hover_service, response.success, response.message))
 
     def _send_reference(self, position, heading, decision_stamp):
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
@@ -318,6 +402,11 @@ class MotionOptimizer(MotionCommands, Component):
         msg.cost = res.cost if res is not None else _NAN
         msg.cost_term_names = list(res.term_names) if res is not None else list(TERM_NAMES)
         msg.cost_terms = list(res.term_values) if res is not None else [0.0] * len(TERM_NAMES)
+        msg.tick_failures = self.tick_failures
+        msg.consecutive_tick_failures = self.consecutive_tick_failures
+        msg.callback_failures = self.callback_failures
+        msg.failsafe_hovers = self.failsafe_hovers
+        msg.last_error = self.last_error
         return msg
 
     def _publish_state(self):

@@ -102,6 +102,12 @@ PARAMS = (
     Param("safety_area/max_z", float, 20.0),
     Param("safety_distance", float, 1.5, nonnegative("[m]")),
     Param("max_step", float, 3.0, positive("[m]")),
+    Param(
+        "failsafe/max_tick_failures",
+        int,
+        5,
+        Rule(lambda n, _: n >= 1, "control ticks failing in a row before motion off and hover, >= 1"),
+    ),
 )
 
 

@@ -2,7 +2,8 @@
 
 The newest reference replaces one not yet sent; the call goes through a persistent ServiceProxy. A failed call is
 logged and the next tick's reference is sent instead (a new connection); a call hanging longer than the timeout is
-logged by `watchdog` (called by the timer) and its connection closed.
+logged by `watchdog` (called by the timer) and its connection closed. Each send is guarded: nothing raised ends the
+worker.
 """
 
 import threading
@@ -10,6 +11,8 @@ import time
 
 import rospy
 from mrs_msgs.srv import ReferenceStampedSrv
+
+from perception_formation.nodelets.base import guarded
 
 _WARN = 5.0
 
@@ -57,32 +60,42 @@ class ReferenceSender:
             self._proxy.close()
 
     def _run(self):
-        while True:
-            with self._cond:
-                while self._pending is None and not self._stop:
-                    self._cond.wait()
-                if self._stop:
-                    return
-                request, self._pending = self._pending, None
-                if self._proxy is None:
-                    self._proxy = rospy.ServiceProxy(self.service_name, ReferenceStampedSrv, persistent=True)
-                proxy = self._proxy
-                self._busy_since = time.monotonic()
-            try:
-                response = proxy(request)
-                self.accepted = bool(response.success)
-                if not response.success:
-                    rospy.logwarn_throttle(
-                        _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
-                    )
-            except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
-                self.accepted = False
+        send = guarded(self._send_next, "sending a reference", self.log_name, self._on_failure)
+        while not self._stop:
+            send()
+
+    def _on_failure(self, _err, _text):
+        self.accepted = False
+        with self._cond:
+            self._proxy, self._busy_since = None, None
+
+    def _send_next(self):
+        """Wait for a request and send it (returns at once once stopped)."""
+        with self._cond:
+            while self._pending is None and not self._stop:
+                self._cond.wait()
+            if self._stop:
+                return
+            request, self._pending = self._pending, None
+            if self._proxy is None:
+                self._proxy = rospy.ServiceProxy(self.service_name, ReferenceStampedSrv, persistent=True)
+            proxy = self._proxy
+            self._busy_since = time.monotonic()
+        try:
+            response = proxy(request)
+            self.accepted = bool(response.success)
+            if not response.success:
                 rospy.logwarn_throttle(
-                    _WARN, "[%s] calling %s failed (retrying next tick): %s" % (self.log_name, self.service_name, err)
+                    _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
                 )
-                proxy.close()
-                with self._cond:
-                    self._proxy = None
-            finally:
-                with self._cond:
-                    self._busy_since = None
+        except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
+            self.accepted = False
+            rospy.logwarn_throttle(
+                _WARN, "[%s] calling %s failed (retrying next tick): %s" % (self.log_name, self.service_name, err)
+            )
+            proxy.close()
+            with self._cond:
+                self._proxy = None
+        finally:
+            with self._cond:
+                self._busy_since = None

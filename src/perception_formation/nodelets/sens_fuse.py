@@ -3,8 +3,11 @@
 Glue only: the algorithm is perception_formation.fusion.centroid_fusion.CentroidFusion. Own detections are fused
 as they arrive; the other drones' shared estimates (`/<other>/sens_fuse/estimate`, names from `uav_names`) are
 stored; a timer at `rate/publish` lets the filter follow the network, and publishes the estimate (shared), the
-formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. Bad input is dropped with a throttled
-warning; a clock jump backwards resets everything.
+formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. Input outside the bounds (parameter
+`input_bounds`, and `input/max_future`, `input/max_age`, `max_object_height`; see fusion.input_validation) is dropped
+with a throttled warning naming the topic and the field, before anything is built from it; the array lengths are
+checked first, so the work per message is bounded. A clock jump backwards resets everything. Callbacks and the
+timer are guarded (nodelets.base.guarded).
 """
 
 import numpy as np
@@ -15,15 +18,14 @@ from visualization_msgs.msg import MarkerArray
 from perception_formation.fusion.centroid_fusion import DEFAULTS as FUSION_DEFAULTS
 from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, CentroidFusion, FusionConfig
 from perception_formation.fusion.ellipsoid import confidence_scale
-from perception_formation.fusion.input_validation import ClockWatch, StampPolicy, all_finite, is_covariance
+from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
+from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.params import Param, Rule, at_least, nonnegative, one_of, positive
-
-_WARN_PERIOD = 5.0
 
 
 class _Tunable(Param):
@@ -93,13 +95,6 @@ def estimate_from_msg(msg):
     return estimate, objects
 
 
-def objects_problem(objects):
-    for o in objects:
-        if not (all_finite(o.position) and is_covariance(o.covariance)):
-            return "object %d has a non-finite position or a bad covariance" % o.id
-    return None
-
-
 class SensFuse(Component):
     """Per-drone sensor fusion: own detections + neighbours' estimates -> shared estimate and formation goal."""
 
@@ -110,13 +105,17 @@ class SensFuse(Component):
         self.uav_names = self.load_team()
         v = self.params(PARAMS)
         self.ageing_timeout = v["ageing_timeout"]
+        self.bounds = self.load_input_bounds(
+            max_future=v["input/max_future"], max_age=v["input/max_age"], max_object_height=v["max_object_height"]
+        )
         config = FusionConfig(
-            max_extrapolation=self.ageing_timeout, **{f: v[name] for name, f in CONFIG_FIELDS.items()}
+            max_extrapolation=self.ageing_timeout,
+            bounds=self.bounds,
+            **{f: v[name] for name, f in CONFIG_FIELDS.items()},
         )
         mode, averaging = config.mode, config.averaging
         self.rate = v["rate/publish"]
         self.marker_scale = confidence_scale(v["marker_confidence"])
-        self.stamps = StampPolicy(v["input/max_future"], v["input/max_age"])
         self.clock = ClockWatch(v["input/clock_jump"])
 
         self.fusion = CentroidFusion(self.uav_name, self.uav_names, config)
@@ -125,13 +124,19 @@ class SensFuse(Component):
         self.pub_goal = rospy.Publisher(self.private("goal"), FormationGoal, queue_size=1)
         self.pub_markers = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         self.srv_clear = rospy.Service(self.private("clear"), Trigger, self.on_clear)
+        self.detections_topic = self.relative("blob_det/detections")
         self.subs = [
-            rospy.Subscriber(self.relative("blob_det/detections"), DetectionArray, self.on_detections, queue_size=1)
+            rospy.Subscriber(
+                self.detections_topic,
+                DetectionArray,
+                self.guarded(self.on_detections, "the callback of %s" % self.detections_topic),
+                queue_size=1,
+            )
         ]
         self.subs += self.subscribe_to_others(
             "sens_fuse/estimate", CentroidEstimate, self.on_estimate, queue_size=len(self.uav_names)
         )
-        self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.on_timer)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
         rospy.loginfo(
             "[%s] mode %s, averaging %s, drones %s, world frame %s",
             self.name,
@@ -151,13 +156,12 @@ class SensFuse(Component):
             pub.unregister()
 
     # -- helpers -----------------------------------------------------------------------------------------------
-    def _warn(self, text):
-        rospy.logwarn_throttle(_WARN_PERIOD, "[%s] %s" % (self.name, text))
-
-    def _check_clock(self, now):
-        """Reset on a clock jump backwards; call with the lock held."""
+    def _check_clock(self):
+        """Reset on a clock jump backwards; call with the lock held. `now` is read here, under the lock: read
+        before waiting for it, it would lag behind the time a callback that held the lock already saw."""
+        now = rospy.get_time()
         if self.clock.jumped_back(now):
-            self._warn("clock jumped backwards to %.3f: estimate, memory and map reset" % now)
+            self.warn("clock", "clock jumped backwards to %.3f: estimate, memory and map reset" % now)
             self.fusion.clear()
             self.last_detections = []
 
@@ -165,55 +169,46 @@ class SensFuse(Component):
     def on_detections(self, msg):
         if not self.is_initialized:
             return
-        now = rospy.Time.now().to_sec()
+        topic = self.detections_topic
         if msg.uav_name and msg.uav_name != self.uav_name:
-            self._warn("dropping detections of drone %r on the own topic" % msg.uav_name)
+            self.drop(topic, "uav_name %r is not the own drone's" % msg.uav_name)
             return
         if not self.is_world_frame(msg.header.frame_id):
-            self._warn("dropping detections in frame %r (expected %s)" % (msg.header.frame_id, self.world_frame))
+            self.drop(topic, "frame_id %r is not the world frame %s" % (msg.header.frame_id, self.world_frame))
             return
-        stamp = msg.header.stamp.to_sec()
-        problem = self.stamps.problem(stamp, now)
+        detections, problem, dropped = inputs.detections(self.bounds, msg, rospy.get_time())
         if problem is not None:
-            self._warn("dropping detections: %s" % problem)
+            self.drop(topic, problem)
             return
-        detections = []
-        for d in msg.detections:
-            position = np.array([d.position.x, d.position.y, d.position.z])
-            covariance = np.reshape(d.position_covariance, (3, 3))
-            if not (d.color and all_finite(position) and is_covariance(covariance)):
-                self._warn("dropping a detection with a non-finite position, a bad covariance or no colour")
-                continue
-            detections.append((d.color, position, covariance))
+        if dropped is not None:
+            self.warn(("detection", topic), "dropping detections on %s, the first: %s" % (topic, dropped))
         with self.lock:
-            self._check_clock(now)
+            self._check_clock()
             self.last_detections = detections
-            self.fusion.add_detections(detections, stamp)
+            self.fusion.add_detections(detections, msg.header.stamp.to_sec())
 
     def on_estimate(self, msg, other):
         if not self.is_initialized:
             return
-        now = rospy.Time.now().to_sec()
+        topic = "/%s/sens_fuse/estimate" % other
         if msg.uav_name != other:
-            self._warn("dropping an estimate of %r on /%s/sens_fuse/estimate" % (msg.uav_name, other))
+            self.drop(topic, "uav_name %r is not %s" % (msg.uav_name, other))
             return
         if not msg.valid:
             return
         if not self.is_world_frame(msg.header.frame_id):
-            self._warn("dropping %s's estimate in frame %r" % (other, msg.header.frame_id))
+            self.drop(topic, "frame_id %r is not the world frame %s" % (msg.header.frame_id, self.world_frame))
             return
-        stamp = msg.header.stamp.to_sec()
-        if stamp > now + self.stamps.max_future:
-            self._warn("dropping %s's estimate stamped %.3f s in the future" % (other, stamp - now))
+        problem = inputs.problem_of_estimate(self.bounds, msg, rospy.get_time())
+        if problem is not None:
+            self.drop(topic, problem)
             return
         estimate, objects = estimate_from_msg(msg)
-        problem = objects_problem(objects)
         with self.lock:
-            self._check_clock(now)
-            if problem is None:
-                problem = self.fusion.add_neighbour(estimate, objects)
+            self._check_clock()
+            problem = self.fusion.add_neighbour(estimate, objects)
         if problem is not None and not problem.startswith("older"):
-            self._warn("dropping %s's estimate: %s" % (other, problem))
+            self.drop(topic, problem)
 
     def on_clear(self, _request):
         with self.lock:
@@ -224,10 +219,10 @@ class SensFuse(Component):
     def on_timer(self, _event):
         if not self.is_initialized:
             return
-        now_time = rospy.Time.now()
-        now = now_time.to_sec()
         with self.lock:
-            self._check_clock(now)
+            self._check_clock()
+            now_time = rospy.Time.now()
+            now = now_time.to_sec()
             self.fusion.tick(now)
             estimate = self.fusion.estimate()
             goal = self.fusion.goal()

@@ -342,6 +342,11 @@ class StubSim(Component):
                 ok, msg = answer("takeoff", self.sim.takeoff(name))
             return TriggerResponse(success=ok, message=msg)
 
+        def hover_srv(_req):
+            with self.lock:
+                ok, msg = answer("hover", self.sim.hover(name))
+            return TriggerResponse(success=ok, message=msg)
+
         def land_srv(_req):
             with self.lock:
                 ok, msg = answer("land", self.sim.land(name))
@@ -352,11 +357,17 @@ class StubSim(Component):
             rospy.Service(base + "/control_manager/reference", ReferenceStampedSrv, reference_srv),
             rospy.Service(base + "/control_manager/goto", Vec4, goto_srv),
             rospy.Service(base + "/control_manager/goto_relative", Vec4, goto_relative_srv),
+            rospy.Service(base + "/control_manager/hover", Trigger, hover_srv),
             rospy.Service(base + "/uav_manager/takeoff", Trigger, takeoff_srv),
             rospy.Service(base + "/uav_manager/land", Trigger, land_srv),
         ]
         self._subscribers.append(
-            rospy.Subscriber(base + "/control_manager/reference", ReferenceStamped, reference_topic, queue_size=10)
+            rospy.Subscriber(
+                base + "/control_manager/reference",
+                ReferenceStamped,
+                self.guarded(reference_topic, "the callback of %s/control_manager/reference" % base),
+                queue_size=10,
+            )
         )
 
     # -- the loop ------------------------------------------------------------------------------------------------

@@ -59,3 +59,19 @@ def test_slot_errors_are_horizontal_and_need_a_claimed_slot():
     team.on_odometry("a", odometry(0.2, -0.2, 3.0))
     assert team.all_in_slots(0.5) and not team.all_in_slots(0.29)
     assert team.progress() == "objects[-,-] slot distance a:0.28m b:0.30m"
+
+
+def test_a_drone_whose_stack_falls_silent_is_reported_dead_once_with_the_time_last_heard():
+    clock = NS(t=10.0)
+    team = TeamView(["a", "b", "c"], clock=lambda: clock.t)
+    team.on_claim("a", claim(0))
+    team.on_estimate("b", estimate(1.0, 2.0))
+    clock.t = 12.0
+    team.on_claim("a", claim(0))
+    assert team.newly_dead(silence=3.0) == []  # b silent 2 s, c never heard (not started is not dead)
+    clock.t = 13.5
+    assert team.newly_dead(silence=3.0) == [("b", 10.0)]
+    assert team.newly_dead(silence=3.0) == []  # reported once
+    assert "b died at t=10.0 s" in team.progress() and "a died" not in team.progress()
+    team.on_estimate("b", estimate(1.0, 2.0))  # heard again: alive again
+    assert team.newly_dead(silence=3.0) == [] and team.died() == {}

@@ -26,6 +26,7 @@ class Timeline:
         self.start = next((e for e in data.events if e.get("event") == "start"), {})
         self.result = next((e for e in reversed(data.events) if e.get("event") == "result"), {})
         self.phases = [(e.get("phase"), float(e["time"])) for e in data.events if e.get("event") == "phase"]
+        self.deaths = [(e.get("uav"), float(e["time"])) for e in data.events if e.get("event") == "drone_died"]
         self.bag_start, self.bag_end = data.bag_start, data.bag_end
 
         self.command, self.command_source = self._event_time(data, "form_formation_command"), "event"
@@ -149,6 +150,7 @@ class Analysis:
             "seed": tl.start.get("seed"),
             "mission_success": tl.result.get("mission_success"),
             "result_reason": tl.result.get("reason"),
+            "drones_died": ", ".join("%s at t=%.1f s" % death for death in tl.deaths) or "none",
             "true_centroid": self.true_centroid,
             "truth_source": self.truth_source,
         }

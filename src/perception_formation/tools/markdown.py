@@ -39,6 +39,7 @@ def covariance_table(cov36):
 SUMMARY_KEYS = (
     "mission_success",
     "result_reason",
+    "drones_died",
     "world",
     "seed",
     "uavs",
@@ -83,6 +84,8 @@ def write_markdown(a, figs, out):
             " (%s)" % m["result_reason"] if m.get("result_reason") else "",
         )
     )
+    if m.get("drones_died", "none") != "none":
+        lines[-1] += " Drones that died (their stack fell silent): %s." % m["drones_died"]
     lines += ["", "## Metrics", "", "| metric | value |", "|---|---|"]
     lines += ["| %s | %s |" % (k, _fmt(m.get(k))) for k in SUMMARY_KEYS]
     lines += [

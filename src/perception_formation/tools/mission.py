@@ -45,7 +45,7 @@ class Mission:
 
     def __init__(self, args):
         self.args = args
-        self.team = TeamView(args.uavs)
+        self.team = TeamView(args.uavs, clock=rospy.get_time)
         self.phase = "wait"
         self.phase_start = 0.0
         self.result_reason = ""
@@ -121,6 +121,7 @@ class Mission:
         start = self.now()
         last_print = 0.0
         while not rospy.is_shutdown():
+            self.report_deaths()
             if condition():
                 return True
             if self.now() - start > timeout:
@@ -131,6 +132,12 @@ class Mission:
                 print("[mission] t=%6.1f s %-14s %s" % (self.now(), self.phase, self.team.progress()), flush=True)
             time.sleep(0.05)
         return False
+
+    def report_deaths(self):
+        """Print and emit (event drone_died) every drone whose stack fell silent since the last call."""
+        for uav, heard in self.team.newly_dead():
+            print("[mission] %s died at t=%.1f s (no claim or estimate since)" % (uav, heard), flush=True)
+            self.emit("drone_died", uav=uav, time=heard)
 
     def fly_lap(self, radius, speed, what):
         """Wait for one lap of a circle of `radius` [m] flown at `speed` [m/s]; False on timeout or shutdown."""

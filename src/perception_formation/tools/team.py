@@ -1,27 +1,34 @@
 """What the mission knows of the team: each drone's latest odometry, estimate and claim, and what they agree on.
 
 Filled from rospy callbacks (any thread) and read by the mission's state machine; it only reads message fields, so
-it is tested with plain stand-ins for the messages.
+it is tested with plain stand-ins for the messages. A drone whose stack falls silent (no claim and no estimate for
+SILENCE_S, odometry comes from the autopilot and goes on) is reported as dead once, with the time it was last heard.
 """
 
 import math
 import threading
+import time
 
 import numpy as np
 
 #: [m] the drones' fused centroids agree when each lies within this of their mean.
 AGREEMENT_RADIUS_M = 0.3
+#: [s] a drone heard before and silent (no claim, no estimate: they come at 5 and 10 Hz) this long has died.
+SILENCE_S = 3.0
 
 
 class TeamView:
     """The latest odometry, fused estimate and formation claim of every drone."""
 
-    def __init__(self, uavs):
+    def __init__(self, uavs, clock=time.monotonic):
         self.uavs = list(uavs)
+        self.clock = clock
         self.lock = threading.Lock()
         self.position = {}
         self.estimate = {}
         self.claim = {}
+        self.last_heard = {}  # uav -> clock() of its newest claim or estimate
+        self.dead = {}  # uav -> last heard, of the drones reported dead
 
     def on_odometry(self, uav, msg):
         p = msg.pose.pose.position
@@ -31,10 +38,35 @@ class TeamView:
     def on_estimate(self, uav, msg):
         with self.lock:
             self.estimate[uav] = msg
+            self.last_heard[uav] = self.clock()
 
     def on_claim(self, uav, msg):
         with self.lock:
             self.claim[uav] = msg
+            self.last_heard[uav] = self.clock()
+
+    def newly_dead(self, silence=SILENCE_S):
+        """[(uav, last heard)] of the drones heard before and silent for more than `silence`, each reported once;
+        a drone heard again is alive again (and reported again should it fall silent once more)."""
+        now = self.clock()
+        out = []
+        with self.lock:
+            for uav in self.uavs:
+                heard = self.last_heard.get(uav)
+                if heard is None:
+                    continue
+                if now - heard > silence:
+                    if uav not in self.dead:
+                        self.dead[uav] = heard
+                        out.append((uav, heard))
+                elif uav in self.dead and heard > self.dead[uav]:
+                    del self.dead[uav]
+        return out
+
+    def died(self):
+        """{uav: last heard} of the drones dead at the moment."""
+        with self.lock:
+            return dict(self.dead)
 
     def missing_odometry(self):
         """The drones no odometry has come from yet."""
@@ -93,4 +125,6 @@ class TeamView:
             str(estimates[u].num_objects) if u in estimates and estimates[u].valid else "-" for u in self.uavs
         )
         slots = " ".join("%s:%s" % (u, "-" if errors[u] is None else "%.2fm" % errors[u]) for u in self.uavs)
-        return "objects[%s] slot distance %s" % (objects, slots)
+        died = self.died()
+        dead = "".join(" %s died at t=%.1f s" % (u, died[u]) for u in self.uavs if u in died)
+        return "objects[%s] slot distance %s%s" % (objects, slots, dead)

@@ -111,6 +111,12 @@ class StubSimTest(unittest.TestCase):
         rel = rospy.ServiceProxy("/%s/control_manager/goto_relative" % uav, Vec4)(goal=[-1.0, 0.0, 0.0, 0.0])
         self.assertTrue(rel.success, rel.message)
         self.assertTrue(_wait_until(lambda: np.linalg.norm(self._position(uav) - goal - [-1, 0, 0]) < 0.1, 5.0))
+        # control_manager/hover, which the MotionOptimizer's failsafe calls: served as MRS does
+        hover = rospy.ServiceProxy("/%s/control_manager/hover" % uav, Trigger)()
+        self.assertEqual((hover.success, hover.message), (True, "hover initiated"))
+        grounded = rospy.ServiceProxy("/uav2/control_manager/hover", Trigger)()
+        self.assertFalse(grounded.success)
+        self.assertIn("NullTracker", grounded.message)
 
     def test_2_three_drones_at_the_requested_rtf_and_camera_rates(self):
         counts = {u: 0 for u in UAVS}

@@ -55,6 +55,21 @@ CASES = {
         {"sens_fuse": {"formation": {"min_radius": -4.0}}},
         "/uav1/sens_fuse/formation/min_radius",
     ),
+    "negative input bound": (
+        ["UAV_NAME:=uav1", "uav_names:=[uav1]"],
+        {"sens_fuse": {"input_bounds": {"max_spread": -1.0}}},
+        "/uav1/sens_fuse/input_bounds",
+    ),
+    "unknown input bound": (
+        ["UAV_NAME:=uav1", "uav_names:=[uav1]"],
+        {"blob_det": {"input_bounds": {"max_imag_side": 100}}},
+        "/uav1/blob_det/input_bounds",
+    ),
+    "no tick may fail": (
+        ["UAV_NAME:=uav1", "uav_names:=[uav1]"],
+        {"motion_optimizer": {"failsafe": {"max_tick_failures": 0}}},
+        "/uav1/motion_optimizer/failsafe/max_tick_failures",
+    ),
     "empty uav_names": (["UAV_NAME:=uav1", "uav_names:=[]"], None, "uav_names"),
     "UAV_NAME not in uav_names": (["UAV_NAME:=uav9", "uav_names:=[uav1, uav2]"], None, "uav_name"),
 }
@@ -76,3 +91,20 @@ def test_good_parameters_keep_running(tmp_path):
     still_running, output = _launch(tmp_path, ["UAV_NAME:=uav1", "uav_names:=[uav1, uav2]"], wait=20)
     assert still_running, output[-2000:]
     assert "FATAL" not in output
+
+
+def test_in_the_simulation_only_the_simulator_is_required():
+    """One crashed drone stack must not end the others' simulation (issue 18); uav.launch alone stays required."""
+    import roslaunch.config
+    import roslaunch.xmlloader
+
+    def required(launch, args):
+        config = roslaunch.config.ROSLaunchConfig()
+        path = os.path.join(os.path.dirname(__file__), "..", "..", "launch", launch)
+        roslaunch.xmlloader.XmlLoader().load(path, config, argv=args, verbose=False)
+        return {node.namespace + node.name: node.required for node in config.nodes}
+
+    sim = required("simulation.launch", ["uav_names:=[uav1, uav2]"])
+    assert sim == {"/stub_sim": True, "/uav1/pf_manager": False, "/uav2/pf_manager": False}
+    assert set(required("simulation.launch", ["uav_names:=[uav1]", "standalone:=true"]).values()) == {True, False}
+    assert required("uav.launch", ["UAV_NAME:=uav1"]) == {"/uav1/pf_manager": True}

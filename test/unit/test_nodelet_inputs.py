@@ -191,3 +191,15 @@ def test_odometry_out_of_the_area_or_with_a_bad_orientation_or_stamp_is_refused(
     assert "position" in inputs.problem_of_odometry(bounds, odometry(position=(1e150, 0.0, 5.0)), NOW)
     assert "quaternion" in inputs.problem_of_odometry(bounds, odometry(orientation=(0.0, 0.0, 0.0, 0.0)), NOW)
     assert "stamp" in inputs.problem_of_odometry(bounds, odometry(stamp=4294967295.0), NOW)
+
+
+def test_goals_with_an_absurd_radius_or_centroid_or_a_future_stamp_are_refused(bounds):
+    def goal(**fields):
+        msg = NS(header=header(NOW - 30.0), centroid=xyz(6.0, 5.7, 0.0), formation_radius=4.0)
+        msg.__dict__.update(fields)
+        return msg
+
+    assert inputs.problem_of_goal(bounds, goal(), NOW) is None  # resting on a measurement 30 s old
+    assert "formation_radius" in inputs.problem_of_goal(bounds, goal(formation_radius=1e200), NOW)
+    assert "centroid" in inputs.problem_of_goal(bounds, goal(centroid=xyz(1e155, 0.0, 0.0)), NOW)
+    assert "stamp" in inputs.problem_of_goal(bounds, goal(header=header(4294967295.0)), NOW)

@@ -68,9 +68,11 @@ def problem_of_claim(bounds, msg, num_slots, now):
 
 
 def problem_of_goal(bounds, msg, now):
-    """The own SensFuse's valid FormationGoal."""
-    return _future(bounds, msg.header.stamp.to_sec(), now) or bounds.problem_of_goal(
-        _xyz(msg.centroid), msg.centroid_covariance, msg.formation_radius
+    """The own SensFuse's valid FormationGoal: its centroid and radius (its covariance feeds nothing downstream)."""
+    return (
+        _future(bounds, msg.header.stamp.to_sec(), now)
+        or bounds.problem_of_position(_xyz(msg.centroid), "centroid")
+        or bounds.problem_of_radius(msg.formation_radius)
     )
 
 

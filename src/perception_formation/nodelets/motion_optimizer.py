@@ -157,7 +157,6 @@ class MotionOptimizer(MotionCommands, Component):
             self.odometry = (np.array([p.x, p.y, p.z]), rospy.get_time())
 
     def _on_goal(self, msg):
-        """The goal's centroid and radius (its covariance feeds nothing here)."""
         if not self.is_initialized or not self._world_frame_ok(msg, self.goal_topic):
             return
         c = msg.centroid
@@ -165,12 +164,7 @@ class MotionOptimizer(MotionCommands, Component):
             with self.lock:
                 self.goal = None
             return
-        stamp = msg.header.stamp.to_sec()
-        problem = (
-            (None if stamp <= rospy.get_time() + self.bounds.max_future else "stamp %.3f s is in the future" % stamp)
-            or self.bounds.problem_of_position((c.x, c.y, c.z), "centroid")
-            or self.bounds.problem_of_radius(msg.formation_radius)
-        )
+        problem = inputs.problem_of_goal(self.bounds, msg, rospy.get_time())
         if problem is not None:
             self.drop(self.goal_topic, problem)
             return

@@ -85,3 +85,22 @@ def test_consecutive_tick_failures_switch_motion_off_and_call_hover_once():
     for _ in range(5):  # motion is off now: no second hover until the operator switches it on again
         mo._on_tick_failure(ValueError(), "ValueError: z")
     assert mo.failsafe_hovers == 1 and mo.tick_failures == 10 and mo.last_error == "ValueError: z"
+
+
+def test_an_array_message_too_large_for_its_bound_is_dropped_unread():
+    import io
+
+    from perception_formation.msg import Detection, DetectionArray
+
+    def serialized(n):
+        msg = DetectionArray(uav_name="uav1", detections=[Detection(color="red") for _ in range(n)])
+        buff = io.BytesIO()
+        msg.serialize(buff)
+        return NS(_buff=buff.getvalue())
+
+    received, dropped = [], []
+    raw = base.bounded_callback(DetectionArray, received.append, 256, dropped.append)
+    raw(serialized(256))  # the most a frame may hold passes, deserialized
+    assert len(received) == 1 and len(received[0].detections) == 256 and received[0].uav_name == "uav1"
+    raw(serialized(10000))
+    assert len(received) == 1 and len(dropped) == 1 and "of 256 array elements" in dropped[0]

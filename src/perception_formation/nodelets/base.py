@@ -47,6 +47,10 @@ class Throttle:
 
 
 _THROTTLE = Throttle()
+#: serialized bytes a message may take besides its array (header, names, fixed fields), and per array element (a
+#: Detection or ObjectEstimate is about 110-135 bytes plus its colour name); see Component.subscribe_bounded
+MESSAGE_BYTES = 4096
+ITEM_BYTES = 256
 
 
 def guarded(callback, what, log_name, on_error=None, on_success=None):
@@ -74,6 +78,21 @@ def guarded(callback, what, log_name, on_error=None, on_success=None):
         return result
 
     return run
+
+
+def bounded_callback(msg_class, callback, max_items, drop):
+    """The rospy.AnyMsg callback of Component.subscribe_bounded: callback(message) when the serialized message is
+    at most MESSAGE_BYTES + max_items * ITEM_BYTES long, else drop(why) without deserializing it."""
+    limit = MESSAGE_BYTES + max_items * ITEM_BYTES
+
+    def raw(any_msg):
+        size = len(any_msg._buff)
+        if size > limit:
+            drop("%d bytes, more than the %d of %d array elements" % (size, limit, max_items))
+            return
+        callback(msg_class().deserialize(any_msg._buff))
+
+    return raw
 
 
 def _lookup(full):
@@ -187,9 +206,31 @@ class Component:
             )
         return names
 
-    def subscribe_to_others(self, topic, msg_class, callback, queue_size=1):
+    def subscribe_bounded(self, topic, msg_class, callback, max_items, queue_size=1):
+        """A guarded subscriber that deserializes a message only when its size could hold at most `max_items`
+        array elements: rospy deserializes in Python with the GIL held, and a message of 10 000 objects takes about
+        a second of a loaded machine before any callback could refuse it, stalling every component of the process.
+        A larger message is dropped unread (warning naming the topic)."""
+        raw = bounded_callback(msg_class, callback, max_items, lambda problem: self.drop(topic, problem))
+        return rospy.Subscriber(
+            topic, rospy.AnyMsg, self.guarded(raw, "the callback of %s" % topic), queue_size=queue_size
+        )
+
+    def subscribe_to_others(self, topic, msg_class, callback, queue_size=1, max_items=None):
         """One subscriber to /<other>/<topic> per other drone of self.uav_names; callback(msg, other's name), guarded
-        (nodelets.base.guarded)."""
+        (nodelets.base.guarded); with `max_items`, bounded (subscribe_bounded)."""
+        if max_items is not None:
+            return [
+                self.subscribe_bounded(
+                    "/%s/%s" % (other, topic),
+                    msg_class,
+                    lambda msg, other=other: callback(msg, other),
+                    max_items,
+                    queue_size,
+                )
+                for other in self.uav_names
+                if other != self.uav_name
+            ]
         return [
             rospy.Subscriber(
                 "/%s/%s" % (other, topic),

@@ -122,8 +122,13 @@ class MotionOptimizer(MotionCommands, Component):
             for topic, kind, callback in (
                 (self.odometry_topic, Odometry, self._on_odometry),
                 (self.goal_topic, FormationGoal, self._on_goal),
-                (self.detections_topic, DetectionArray, self._on_detections),
-                (self.estimate_topic, CentroidEstimate, self._on_estimate),
+            )
+        ]
+        self.subscribers += [  # arrays: refused by size before they are deserialized
+            self.subscribe_bounded(topic, kind, self._guarded(callback, "the callback of " + topic), limit)
+            for topic, kind, callback, limit in (
+                (self.detections_topic, DetectionArray, self._on_detections, self.bounds.max_detections),
+                (self.estimate_topic, CentroidEstimate, self._on_estimate, self.bounds.max_objects),
             )
         ]
         self.subscribers += self.subscribe_to_others(

@@ -126,15 +126,16 @@ class SensFuse(Component):
         self.srv_clear = rospy.Service(self.private("clear"), Trigger, self.on_clear)
         self.detections_topic = self.relative("blob_det/detections")
         self.subs = [
-            rospy.Subscriber(
-                self.detections_topic,
-                DetectionArray,
-                self.guarded(self.on_detections, "the callback of %s" % self.detections_topic),
-                queue_size=1,
+            self.subscribe_bounded(
+                self.detections_topic, DetectionArray, self.on_detections, self.bounds.max_detections
             )
         ]
         self.subs += self.subscribe_to_others(
-            "sens_fuse/estimate", CentroidEstimate, self.on_estimate, queue_size=len(self.uav_names)
+            "sens_fuse/estimate",
+            CentroidEstimate,
+            self.on_estimate,
+            queue_size=len(self.uav_names),
+            max_items=self.bounds.max_objects,
         )
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
         rospy.loginfo(

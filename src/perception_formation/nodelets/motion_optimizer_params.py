@@ -118,6 +118,12 @@ PARAMS = (
         nonnegative("[m/s] a neighbour's protected radius grows by this times its claim's age"),
     ),
     Param("max_step", float, 3.0, positive("[m]")),
+    Param(
+        "failsafe/max_tick_failures",
+        int,
+        5,
+        Rule(lambda n, _: n >= 1, "control ticks failing in a row before motion off and hover, >= 1"),
+    ),
 )
 
 

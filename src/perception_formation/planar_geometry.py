@@ -91,11 +91,25 @@ def capsule_step_limit(a, b, p, q, radius, backoff=1e-6):
         return 1.0
     if interval[0] > 0.0:
         return max(0.0, interval[0] - backoff / length)
-    away = a - closest_on_segment(a, p, q)
+    away = _away_from_segment(a, p, q)
     if float(np.linalg.norm(away)) <= 1e-12:
         # On the core itself: any direction keeps the distance >= 0; do not head towards the claimed position p.
         away = a - p
     return 1.0 if float(d @ away) >= 0.0 else 0.0
+
+
+def _away_from_segment(x, a, b):
+    """x minus its nearest point on [a, b]; beside the segment, only the exactly computed normal part (the foot's
+    rounding along a long segment would otherwise swamp a tiny distance)."""
+    ab = b - a
+    denom = float(ab @ ab)
+    t = 0.0 if denom == 0.0 else float((x - a) @ ab) / denom
+    if t <= 0.0:
+        return x - a
+    if t >= 1.0:
+        return x - b
+    n = np.array([-ab[1], ab[0]]) / math.sqrt(denom)
+    return float((x - a) @ n) * n
 
 
 def _within_box(x, a, b):

@@ -211,8 +211,8 @@ def _even_odd(points, a, b):
     px, py = points[:, 0:1], points[:, 1:2]
     x1, y1, x2, y2 = a[None, :, 0], a[None, :, 1], b[None, :, 0], b[None, :, 1]
     straddle = (y1 > py) != (y2 > py)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        x_cross = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
+    # Only straddling edges count, and they are not horizontal: divide by 1 elsewhere.
+    x_cross = x1 + (py - y1) * (x2 - x1) / np.where(straddle, y2 - y1, 1.0)
     return (np.sum(straddle & (px < x_cross), axis=1) % 2) == 1
 
 

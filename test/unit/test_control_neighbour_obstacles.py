@@ -54,6 +54,12 @@ def test_inside_a_capsule_only_moving_away_is_allowed():
     assert Separation.path_respects((2.0, 1.0), (2.0, 3.0), [cap]) == ""
 
 
+def test_a_nearly_tangent_step_from_next_to_a_long_core_does_not_approach_it():
+    """Found by a random run: the foot on a 21 m core was off by 4e-15 m, enough to flip the sign of the approach."""
+    cap = ProtectedCapsule("uav0", np.array([0.0, 14.000000000000005]), np.array([0.0, -7.0]), 1.0)
+    assert Separation.step_limit((1.1920928955078146e-07, -2.0), (0.0, 1.0), [cap]) == (0.0, "uav0")
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [

@@ -236,11 +236,12 @@ def _segment_segment_points(a, b):
     e = b - a
     d = a[None, :, :] - a[:, None, :]  # [i, j] = a_j - a_i
     denom = e[:, None, 0] * e[None, :, 1] - e[:, None, 1] * e[None, :, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = (d[:, :, 0] * e[None, :, 1] - d[:, :, 1] * e[None, :, 0]) / denom
-        t = (d[:, :, 0] * e[:, None, 1] - d[:, :, 1] * e[:, None, 0]) / denom
+    crossing = np.abs(denom) > 1e-12
+    denom = np.where(crossing, denom, 1.0)
+    s = (d[:, :, 0] * e[None, :, 1] - d[:, :, 1] * e[None, :, 0]) / denom
+    t = (d[:, :, 0] * e[:, None, 1] - d[:, :, 1] * e[:, None, 0]) / denom
     tol = 1e-9
-    ok = (np.abs(denom) > 1e-12) & (s >= -tol) & (s <= 1 + tol) & (t >= -tol) & (t <= 1 + tol)
+    ok = crossing & (s >= -tol) & (s <= 1 + tol) & (t >= -tol) & (t <= 1 + tol)
     i, _ = np.nonzero(ok)
     return a[i] + s[ok][:, None] * e[i]
 

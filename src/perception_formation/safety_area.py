@@ -211,8 +211,8 @@ def _even_odd(points, a, b):
     px, py = points[:, 0:1], points[:, 1:2]
     x1, y1, x2, y2 = a[None, :, 0], a[None, :, 1], b[None, :, 0], b[None, :, 1]
     straddle = (y1 > py) != (y2 > py)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        x_cross = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
+    # Only straddling edges count, and they are not horizontal: divide by 1 elsewhere.
+    x_cross = x1 + (py - y1) * (x2 - x1) / np.where(straddle, y2 - y1, 1.0)
     return (np.sum(straddle & (px < x_cross), axis=1) % 2) == 1
 
 
@@ -236,11 +236,12 @@ def _segment_segment_points(a, b):
     e = b - a
     d = a[None, :, :] - a[:, None, :]  # [i, j] = a_j - a_i
     denom = e[:, None, 0] * e[None, :, 1] - e[:, None, 1] * e[None, :, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = (d[:, :, 0] * e[None, :, 1] - d[:, :, 1] * e[None, :, 0]) / denom
-        t = (d[:, :, 0] * e[:, None, 1] - d[:, :, 1] * e[:, None, 0]) / denom
+    crossing = np.abs(denom) > 1e-12
+    denom = np.where(crossing, denom, 1.0)
+    s = (d[:, :, 0] * e[None, :, 1] - d[:, :, 1] * e[None, :, 0]) / denom
+    t = (d[:, :, 0] * e[:, None, 1] - d[:, :, 1] * e[:, None, 0]) / denom
     tol = 1e-9
-    ok = (np.abs(denom) > 1e-12) & (s >= -tol) & (s <= 1 + tol) & (t >= -tol) & (t <= 1 + tol)
+    ok = crossing & (s >= -tol) & (s <= 1 + tol) & (t >= -tol) & (t <= 1 + tol)
     i, _ = np.nonzero(ok)
     return a[i] + s[ok][:, None] * e[i]
 

@@ -49,7 +49,7 @@ class BlobDetSyntheticTest(unittest.TestCase):
         cls.received = {}
         cls.debug = []
         cls.cond = threading.Condition()
-        cls.stamp_sec = 1000
+        cls.last_stamp = rospy.Time(0)
         bgr, depth_m = render_nadir(PLATES, CAMERA_POS, FX, FY, CX, CY, W, H, plate_top=PLATE_TOP, seed=11)
         cls.bgr, cls.depth_mm = bgr, np.round(depth_m * 1000).astype(np.uint16)
         cls.depth_m = depth_m.astype(np.float32)
@@ -87,9 +87,10 @@ class BlobDetSyntheticTest(unittest.TestCase):
             cls.cond.notify_all()
 
     def send(self, rgb, rgb_encoding, depth, depth_encoding, frame=OPTICAL):
-        """Publish one frame with a fresh stamp; return the stamp [s]."""
-        type(self).stamp_sec += 1
-        stamp = rospy.Time(self.stamp_sec)
+        """Publish one frame with a fresh stamp (the current time: BlobDet drops frames outside its stamp window),
+        distinct from every earlier one; return the stamp [s]."""
+        stamp = max(rospy.Time.now(), self.last_stamp + rospy.Duration(0, 1000000))
+        type(self).last_stamp = stamp
         self.pub_rgb.publish(image_msg(rgb, rgb_encoding, stamp, frame))
         self.pub_depth.publish(image_msg(depth, depth_encoding, stamp, frame))
         time.sleep(0.05)

@@ -1,7 +1,6 @@
 """Rendering: objects appear where the pinhole model puts them, with detectable colours and true depth;
 bare grass holds no pixel any HSV range of the blob detector accepts."""
 
-
 import cv2
 import numpy as np
 import pytest

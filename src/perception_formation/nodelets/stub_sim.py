@@ -31,6 +31,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.nodelets.camera_lockstep import CameraLockstep
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
@@ -139,8 +140,21 @@ class StubSim(Component):
         )
         profile = "%s" % profile  # an unquoted 1.5 in a launch file arrives as a float
         self.rtf = self.param(
-            "real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0, why="in [0.01, 100]"
+            "real_time_factor",
+            1.0,
+            kind=float,
+            check=lambda v: v == 0.0 or 0.01 <= v <= 100.0,
+            why="in [0.01, 100], or 0: free-running, as fast as the machine allows",
         )
+        self.lockstep = self.param("lockstep", False, kind=bool)
+        lockstep_topic = self.param("lockstep_topic", "blob_det/detections", kind=str, check=bool, why="a topic name")
+        self.lockstep_timeout = self.param(
+            "lockstep_timeout", 0.5, kind=float, check=lambda v: 0.0 < v <= 10.0, why="in (0, 10] wall seconds"
+        )
+        if self.lockstep and self.rtf != 0.0:
+            raise ParamError(
+                "parameter %s needs %s = 0 (free-running)" % (self.private("lockstep"), self.private("real_time_factor"))
+            )
         self.publish_clock = self.param("publish_clock", True, kind=bool)
         if not self.publish_clock and self.rtf != 1.0:
             raise ParamError(
@@ -182,6 +196,9 @@ class StubSim(Component):
             drone_fail_time=self.param("fault/drone_fail_time", 0.0, **nonneg),
         )
         self.autostart = self.param("autostart", False, kind=bool)
+        self.lockstep_cameras = (
+            CameraLockstep(uav_names, lockstep_topic, self.lockstep_timeout) if self.lockstep else None
+        )
         seed = self.param("seed", 0, kind=int)
 
         cv2.setNumThreads(1)
@@ -369,36 +386,41 @@ class StubSim(Component):
         return rospy.Time.from_sec(self.stamp_base + sim_time)
 
     def _loop(self):
-        """Fixed physics steps paced by the wall clock at the real-time factor; cameras when due."""
+        """Fixed physics steps paced by the wall clock at the real-time factor (or free-running); cameras when due."""
         self.wall_base = time.monotonic()
         sim_base = 0.0
         rtf_wall, rtf_sim = self.wall_base, 0.0
         dt = self.sim.dt
+        free = self.rtf == 0.0
         while self._running and not rospy.is_shutdown():
             now = time.monotonic()
-            target = sim_base + (now - self.wall_base) * self.rtf
+            target = self.sim.time + dt * MAX_STEPS_PER_PASS if free else sim_base + (now - self.wall_base) * self.rtf
             steps = 0
             while self.sim.time + dt <= target + 1e-9 and steps < MAX_STEPS_PER_PASS:
                 self._physics_step()
                 # every frame is rendered at its own simulated time: when the machine is slow, the clock slows
                 # down (and says so), the cameras keep their rate in simulated time
                 for drone in self._due_cameras():
+                    if self.lockstep_cameras is not None:
+                        self.lockstep_cameras.wait(drone.name)
                     self._publish_camera(drone)
                 steps += 1
-            if steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
+            if not free and steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
                 # cannot keep up: drop the backlog instead of bursting
                 self.wall_base, sim_base = time.monotonic(), self.sim.time
             now = time.monotonic()
             if now - rtf_wall >= RTF_WINDOW:
                 achieved = (self.sim.time - rtf_sim) / (now - rtf_wall)
                 self.rtf_pub.publish(Float64(data=achieved))
-                if achieved < 0.9 * self.rtf and rtf_sim > 0.0:  # the first window holds the start-up
+                if not free and achieved < 0.9 * self.rtf and rtf_sim > 0.0:  # the first window holds the start-up
                     rospy.logwarn_throttle(
                         10.0,
                         "[%s] cannot keep up: real-time factor %.2f of %.2f requested"
                         % (self.name, achieved, self.rtf),
                     )
                 rtf_wall, rtf_sim = now, self.sim.time
+            if free:
+                continue
             wait = (self.sim.time + dt - sim_base) / self.rtf - (time.monotonic() - self.wall_base)
             if wait > 0:
                 time.sleep(wait)
@@ -525,6 +547,8 @@ class StubSim(Component):
         wire.image_pub.publish(image)
         wire.depth_pub.publish(depth_msg)
         wire.info_pub.publish(info)
+        if self.lockstep_cameras is not None:
+            self.lockstep_cameras.frame_sent(drone.name, stamp.to_sec())
 
 
 def _point(reference):

@@ -1,0 +1,87 @@
+"""The whole system, free-running: the stub simulator and N full drone stacks in search mode over the default world.
+
+Each run (bench/system_run.py, one roscore each) lets the simulated clock run as fast as the machine allows, with
+every camera in lockstep with its drone's BlobDet so that no frame is dropped (frames_answered_fraction_n* ~ 1),
+and measures SIM_SECONDS of search:
+
+- rtf_n3, rtf_n5, rtf_n10: simulated seconds per wall second;
+- cpu_<process>_n*: CPU seconds (user + system, from /proc/<pid>/stat) per simulated second of the simulator, of
+  the mean drone manager and of all processes; sys_share_n*: the kernel's part of the total;
+- stage_<stage>_n3: CPU seconds per simulated second of each stage over all processes, from a second N = 3 run
+  sampled by py-spy (bench/stage_breakdown.py; skipped with a note when py-spy is not installed).
+
+Set PF_BENCH_SYSTEM_SIM_S to change the simulated seconds; PY_SPY to the py-spy executable.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SIM_SECONDS = float(os.environ.get("PF_BENCH_SYSTEM_SIM_S", "20"))
+TEAMS = (3, 5, 10)
+ROS_PY = "/usr/bin/python3"
+
+
+def find_py_spy():
+    for candidate in (os.environ.get("PY_SPY"), shutil.which("py-spy"), os.path.expanduser("~/.local/bin/py-spy")):
+        if candidate and os.access(candidate, os.X_OK):
+            return candidate
+    return None
+
+
+def system_run(n, profile_dir=None, py_spy=None):
+    cmd = [ROS_PY, os.path.join(HERE, "system_run.py"), "--uavs", str(n), "--sim-seconds", str(SIM_SECONDS)]
+    if profile_dir:
+        cmd += ["--profile", profile_dir, "--py-spy", py_spy]
+    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, universal_newlines=True, timeout=3600).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def summarise(result, n):
+    cpu = result["cpu_per_sim_s"]
+    total = {name: v["user"] + v["system"] for name, v in cpu.items()}
+    managers = [v for name, v in total.items() if name.endswith("pf_manager")]
+    system = sum(v["system"] for v in cpu.values())
+    return {
+        "rtf_n%d" % n: result["rtf"],
+        "cpu_stub_sim_n%d" % n: total.get("stub_sim", 0.0),
+        "cpu_manager_mean_n%d" % n: sum(managers) / len(managers) if managers else 0.0,
+        "cpu_total_n%d" % n: sum(total.values()),
+        "sys_share_n%d" % n: system / sum(total.values()) if sum(total.values()) else 0.0,
+        "frames_answered_fraction_n%d" % n: result["frames_answered_fraction"],
+        "control_ticks_per_sim_s_n%d" % n: result["control_ticks_per_sim_s"],
+    }
+
+
+def stage_totals(result):
+    totals = {}
+    for stages in result.get("stages", {}).values():
+        for stage, value in stages.items():
+            totals[stage] = totals.get(stage, 0.0) + value
+    return {"stage_%s_n3" % stage: value for stage, value in sorted(totals.items())}
+
+
+def run():
+    out = {}
+    for n in TEAMS:
+        out.update(summarise(system_run(n), n))
+    py_spy = find_py_spy()
+    if py_spy is None:
+        print("   (py-spy not found: no stage breakdown; pip install py-spy)", file=sys.stderr)
+        return out
+    directory = tempfile.mkdtemp(prefix="pf_bench_profile_")
+    profiled = system_run(3, directory, py_spy)
+    out["rtf_n3_profiled"] = profiled["rtf"]
+    out.update(stage_totals(profiled))
+    for name, stages in sorted(profiled.get("stages", {}).items()):
+        out["stages_by_process_n3/%s" % name] = {k: round(v, 4) for k, v in stages.items() if v > 0}
+    return out
+
+
+if __name__ == "__main__":
+    for key, value in run().items():
+        print("%s: %s" % (key, value))

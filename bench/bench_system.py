@@ -37,7 +37,7 @@ def system_run(n, profile_dir=None, py_spy=None):
     cmd = [ROS_PY, os.path.join(HERE, "system_run.py"), "--uavs", str(n), "--sim-seconds", str(SIM_SECONDS)]
     if profile_dir:
         cmd += ["--profile", profile_dir, "--py-spy", py_spy]
-    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, universal_newlines=True, timeout=3600).stdout
+    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True, timeout=3600).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 

@@ -243,7 +243,7 @@ def start_profilers(py_spy, processes, directory, rate):
 
 def stop_profilers(profilers):
     outputs = {}
-    for name, (proc, out) in profilers.items():
+    for proc, _out in profilers.values():
         proc.send_signal(signal.SIGINT)
     for name, (proc, out) in profilers.items():
         try:

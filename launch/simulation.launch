@@ -2,7 +2,7 @@
   <!-- The stub simulator (MRS-like control manager + rendered RGB-D cameras) and, optionally, every drone's stack. -->
   <arg name="uav_names" default="[uav1, uav2, uav3]"/>
   <arg name="world" default="grass_plane_color_boxes" doc="name in config/worlds or a path to a world YAML"/>
-  <arg name="rtf" default="1.0" doc="real-time factor of the simulated clock"/>
+  <arg name="rtf" default="1.0" doc="real-time factor of the simulated clock; 0: free-running (as fast as it can)"/>
   <arg name="mrs_profile" default="1.0"/>
   <arg name="seed" default="0"/>
   <arg name="start_uavs" default="true" doc="false: the simulator only (tmux starts one uav.launch per drone)"/>
@@ -12,6 +12,13 @@
   <arg name="record" default="false" doc="record a rosbag of the mission topics"/>
   <arg name="bag" default="$(env HOME)/.ros/perception_formation.bag"/>
   <arg name="rviz" default="false"/>
+
+  <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
+  <env name="MKL_NUM_THREADS" value="$(optenv MKL_NUM_THREADS 1)"/>
+  <!-- each drone's camera renders in its own nodelet manager when this launch starts the managers -->
+  <arg name="cameras_in_managers" value="$(eval arg('start_uavs') and not arg('standalone'))"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam param="/uav_names" subst_value="true">$(arg uav_names)</rosparam>
@@ -24,6 +31,7 @@
     <param name="real_time_factor" value="$(arg rtf)"/>
     <param name="mrs_profile" value="$(arg mrs_profile)" type="str"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="camera/in_drone_managers" value="$(arg cameras_in_managers)"/>
   </node>
 
   <group if="$(arg start_uavs)">
@@ -32,6 +40,7 @@
       <arg name="mrs_profile" value="$(arg mrs_profile)"/>
       <arg name="standalone" value="$(arg standalone)"/>
       <arg name="custom_config" value="$(arg custom_config)"/>
+      <arg name="sim_camera" value="$(arg cameras_in_managers)"/>
     </include>
   </group>
 

@@ -7,6 +7,7 @@
   <arg name="standalone" default="false"/>
   <arg name="custom_config" default=""/>
   <arg name="RUN_TYPE" default="simulation"/>
+  <arg name="sim_camera" default="false"/>
   <arg name="first" value="$(eval arg('team').strip('[] ').split(',')[0].strip())"/>
   <arg name="rest" value="$(eval '[' + ','.join(n.strip() for n in arg('team').strip('[] ').split(',')[1:]) + ']')"/>
 
@@ -17,6 +18,7 @@
     <arg name="mrs_profile" value="$(arg mrs_profile)"/>
     <arg name="standalone" value="$(arg standalone)"/>
     <arg name="custom_config" value="$(arg custom_config)"/>
+    <arg name="sim_camera" value="$(arg sim_camera)"/>
   </include>
   <include if="$(eval arg('rest') != '[]')" file="$(find perception_formation)/launch/team.launch">
     <arg name="uav_names" value="$(arg uav_names)"/>
@@ -25,5 +27,6 @@
     <arg name="standalone" value="$(arg standalone)"/>
     <arg name="custom_config" value="$(arg custom_config)"/>
     <arg name="RUN_TYPE" value="$(arg RUN_TYPE)"/>
+    <arg name="sim_camera" value="$(arg sim_camera)"/>
   </include>
 </launch>

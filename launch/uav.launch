@@ -9,6 +9,13 @@
   <arg name="components" default="blob_det sens_fuse motion_optimizer"/>
   <arg name="custom_config" default="" doc="YAML file layered over the package's configs"/>
   <arg name="respawn" default="false"/>
+  <arg name="sim_camera" default="false"
+       doc="true: the stub simulator's camera of this drone renders in its manager (simulation.launch sets it)"/>
+
+  <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
+  <env name="MKL_NUM_THREADS" value="$(optenv MKL_NUM_THREADS 1)"/>
 
   <group ns="$(arg UAV_NAME)">
     <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
@@ -27,7 +34,7 @@
 
     <node unless="$(arg standalone)" pkg="perception_formation" type="nodelet_manager" name="pf_manager"
           output="screen" required="$(eval not arg('respawn'))" respawn="$(arg respawn)">
-      <param name="components" value="$(arg components)"/>
+      <param name="components" value="$(eval ('sim_camera ' if arg('sim_camera') else '') + arg('components'))"/>
     </node>
 
     <group if="$(arg standalone)">

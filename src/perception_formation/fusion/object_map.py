@@ -115,41 +115,72 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     Objects of the same colour within the gate are fused by adding information; two objects of the same map are
     never merged with each other (a drone's own map already separates them). localisation_noise [m^2] is added to
     every object's covariance first: each drone's map is offset by that drone's own localisation error, which the
-    per-object covariance (camera noise only) does not contain."""
-    extra = float(localisation_noise) * np.eye(3)
-    clusters = []  # each: [members (source, obj), info matrix, info vector]
-    for source, objects in enumerate(maps):
-        for obj in sorted(objects, key=lambda o: np.trace(o.covariance)):
-            obj_cov = obj.covariance + extra
+    per-object covariance (camera noise only) does not contain.
+
+    The maps are taken in order and each map's objects from the most certain one: an object joins the nearest
+    cluster (squared Mahalanobis distance within the gate) of its colour that holds nothing of its own map yet, or
+    starts a new one. The clusters a map can join do not change while that map is merged, so the distances of all
+    its objects to all clusters are computed in one batch (SensFuse merges on every own frame)."""
+    sizes = [len(objects) for objects in maps]
+    if not sum(sizes):
+        return []
+    everything = [o for objects in maps for o in objects]
+    source = np.repeat(np.arange(len(maps)), sizes)
+    covs = np.array([o.covariance for o in everything]) + float(localisation_noise) * np.eye(3)
+    # within each map the most certain object first (stable, as sorted() by trace)
+    order = np.lexsort((covs[:, 0, 0] + covs[:, 1, 1] + covs[:, 2, 2], source))
+    objects = [everything[i] for i in order]
+    covs = covs[order]
+    positions = np.array([o.position for o in objects])
+    color_ids = {}
+    obj_colors = np.array([color_ids.setdefault(o.color, len(color_ids)) for o in objects])
+    obj_infos = np.linalg.inv(covs)
+    obj_vectors = np.einsum("mij,mj->mi", obj_infos, positions)
+    starts = np.cumsum([0] + [n for n in sizes if n])
+    clusters = []  # per cluster: index of its first object; information matrices and vectors are rows below
+    infos, vectors, hits = np.zeros((0, 3, 3)), np.zeros((0, 3)), []
+    for first, end in zip(starts[:-1].tolist(), starts[1:].tolist()):
+        members = slice(first, end)
+        rows = _distances(positions[members], covs[members], obj_colors[members], obj_colors[clusters], infos, vectors)
+        taken, joined, joins, new = set(), [], [], []
+        for i, row in enumerate(rows, first):
             best, best_d2 = None, gate_chi2
-            for cluster in clusters:
-                if cluster["color"] != obj.color or source in cluster["sources"]:
-                    continue
-                cov = np.linalg.inv(cluster["info"])
-                d2 = mahalanobis_squared(obj.position - cov.dot(cluster["vector"]), cov + obj_cov)
-                if d2 <= best_d2:
-                    best, best_d2 = cluster, d2
-            info = np.linalg.inv(obj_cov)
+            for k, d2 in enumerate(row):
+                if d2 <= best_d2 and k not in taken:
+                    best, best_d2 = k, d2
             if best is None:
-                clusters.append(
-                    {
-                        "color": obj.color,
-                        "sources": {source},
-                        "info": info,
-                        "vector": info.dot(obj.position),
-                        "hits": obj.hits,
-                    }
-                )
+                new.append(i)
             else:
-                best["sources"].add(source)
-                best["info"] = best["info"] + info
-                best["vector"] = best["vector"] + info.dot(obj.position)
-                best["hits"] += obj.hits
-    merged = []
-    for i, c in enumerate(clusters):
-        cov = symmetrise(np.linalg.inv(c["info"]))
-        merged.append(MapObject(i, c["color"], cov.dot(c["vector"]), cov, c["hits"], True))
-    return merged
+                taken.add(best)
+                joined.append(best)
+                joins.append(i)
+        if joined:  # each cluster is joined at most once per map: plain fancy-index updates are exact
+            infos[joined] += obj_infos[joins]
+            vectors[joined] += obj_vectors[joins]
+            for k, i in zip(joined, joins):
+                hits[k] += objects[i].hits
+        if new:
+            infos = np.concatenate([infos, obj_infos[new]])
+            vectors = np.concatenate([vectors, obj_vectors[new]])
+            clusters += new
+            hits += [objects[i].hits for i in new]
+    covs = np.linalg.inv(infos)
+    covs = 0.5 * (covs + covs.transpose(0, 2, 1))
+    centres = np.einsum("kij,kj->ki", covs, vectors)
+    return [MapObject(k, objects[i].color, centres[k], covs[k], hits[k], True) for k, i in enumerate(clusters)]
+
+
+def _distances(positions, covs, obj_colors, cluster_colors, infos, vectors):
+    """Rows (one per object, lists of floats) of squared Mahalanobis distances to the clusters, inf across
+    colours; empty rows without clusters."""
+    if not len(cluster_colors):
+        return [[] for _ in obj_colors]
+    cluster_covs = np.linalg.inv(infos)
+    centres = np.einsum("kij,kj->ki", cluster_covs, vectors)
+    residuals = positions[:, None, :] - centres[None, :, :]
+    total = cluster_covs[None, :, :, :] + covs[:, None, :, :]
+    d2 = np.einsum("mki,mki->mk", residuals, np.linalg.solve(total, residuals[..., None])[..., 0])
+    return np.where(obj_colors[:, None] == cluster_colors[None, :], d2, np.inf).tolist()
 
 
 def map_centroid(objects):

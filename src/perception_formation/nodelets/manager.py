@@ -2,7 +2,8 @@
 
 The rospy counterpart of an MRS nodelet manager. Each component gets the same name, private parameters and topics
 as when it runs alone (/<uav>/<component>), so launch files and tests cannot tell the difference; a component that
-fails to initialise stops the whole manager with a message naming it.
+fails to initialise stops the whole manager with a message naming it. Components of one manager hand each other
+their messages in-process (nodelets.intraprocess), as C++ nodelets do; other processes still get them over TCPROS.
 """
 
 import importlib
@@ -10,6 +11,7 @@ import sys
 
 import rospy
 
+from perception_formation.nodelets import intraprocess
 from perception_formation.nodelets.base import ParamError
 
 #: component name -> (module, class)
@@ -17,7 +19,10 @@ REGISTRY = {
     "blob_det": ("perception_formation.nodelets.blob_det", "BlobDet"),
     "sens_fuse": ("perception_formation.nodelets.sens_fuse", "SensFuse"),
     "motion_optimizer": ("perception_formation.nodelets.motion_optimizer", "MotionOptimizer"),
+    "sim_camera": ("perception_formation.nodelets.sim_camera", "SimCamera"),
 }
+#: Components the manager loads by default (sim_camera only when the simulator renders in the managers).
+DEFAULT_COMPONENTS = ["blob_det", "sens_fuse", "motion_optimizer"]
 
 
 def load_component(kind, name):
@@ -34,7 +39,8 @@ def load_component(kind, name):
 
 def main():
     rospy.init_node("pf_manager")
-    components_param = rospy.get_param("~components", list(REGISTRY))
+    intraprocess.install()
+    components_param = rospy.get_param("~components", DEFAULT_COMPONENTS)
     if isinstance(components_param, str):
         components_param = components_param.split()
     if not (

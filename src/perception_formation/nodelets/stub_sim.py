@@ -11,20 +11,17 @@ and its camera's footprint on the ground.
 
 import json
 import math
-import os
 import threading
 import time
 
-import cv2
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Pose, PoseArray, TransformStamped
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped
 from mrs_msgs.msg import PoseWithCovarianceArrayStamped, PoseWithCovarianceIdentified, ReferenceStamped
 from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import Marker, MarkerArray
@@ -32,13 +29,18 @@ from visualization_msgs.msg import Marker, MarkerArray
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.nodelets.camera_lockstep import CameraLockstep
-from perception_formation.perception.sensor_model import RGBDSensorModel
+from perception_formation.nodelets.sim_camera import (
+    CameraSettings,
+    CameraWire,
+    camera_pose_topic,
+    load_world_param,
+    optical_frame,
+)
 from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
 from perception_formation.sim.footprint import ground_footprint
-from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN, RGBDRenderer
+from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN
 from perception_formation.sim.simulation import CAMERA_OFFSET_FCU, Faults, Simulation
-from perception_formation.sim.world import load_world, resolve_world_path
 
 PHYSICS_RATE = 100.0
 SLOW_ODOM_RATE = 2.0
@@ -51,16 +53,6 @@ FOOTPRINT_LIFT = 0.02
 RTF_WINDOW = 2.0
 #: Physics steps run at most per loop pass; beyond that the simulation lags rather than bursts.
 MAX_STEPS_PER_PASS = 10
-
-
-def _worlds_dir():
-    try:
-        import rospkg
-
-        return os.path.join(rospkg.RosPack().get_path("perception_formation"), "config", "worlds")
-    except Exception:  # not in a ROS package path: the source tree layout
-        here = os.path.dirname(os.path.abspath(__file__))
-        return os.path.normpath(os.path.join(here, "..", "..", "..", "config", "worlds"))
 
 
 def _quaternion(rot):
@@ -90,21 +82,22 @@ def _is_color(value):
 
 
 class _DroneWire:
-    """Publishers and frame names of one drone."""
+    """Publishers and frame names of one drone; its camera either renders here or in the drone's manager."""
 
-    def __init__(self, name, origin_frame, profile):
+    def __init__(self, name, origin_frame, profile, sensor=None, simulator=None):
         self.name = name
         self.origin_frame = origin_frame
         self.fcu_frame = name + "/fcu"
-        self.optical_frame = name + "/rgbd_down/color_optical"
+        self.optical_frame = optical_frame(name)
         odom_topic = "estimation_manager/odom_main" if profile == "1.5" else "odometry/odom_main"
         self.odom_pub = rospy.Publisher("/%s/%s" % (name, odom_topic), Odometry, queue_size=10)
         self.slow_odom_pub = (
             rospy.Publisher("/%s/odometry/slow_odom" % name, Odometry, queue_size=10) if profile == "1.0" else None
         )
-        self.image_pub = rospy.Publisher("/%s/rgbd_down/color/image_raw" % name, Image, queue_size=2)
-        self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image, queue_size=2)
-        self.info_pub = rospy.Publisher("/%s/rgbd_down/color/camera_info" % name, CameraInfo, queue_size=2)
+        self.camera = CameraWire(name, sensor) if sensor is not None else None
+        self.camera_pose_pub = (
+            rospy.Publisher(camera_pose_topic(simulator, name), PoseStamped, queue_size=2) if simulator else None
+        )
 
 
 class StubSim(Component):
@@ -121,11 +114,7 @@ class StubSim(Component):
             and len(set(uav_names)) == len(uav_names)
         ):
             raise ParamError("parameter uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
-        world_name = self.param("world", kind=str, why="a world yaml path or a name in config/worlds")
-        try:
-            self.world = load_world(resolve_world_path(world_name, _worlds_dir()))
-        except (ValueError, OSError) as err:
-            raise ParamError("parameter %s: %s" % (self.private("world"), err))
+        self.world = load_world_param(self)
         if len(self.world.spawns) < len(uav_names):
             raise ParamError(
                 "parameter %s: world %s has %d spawns for %d drones"
@@ -153,7 +142,8 @@ class StubSim(Component):
         )
         if self.lockstep and self.rtf != 0.0:
             raise ParamError(
-                "parameter %s needs %s = 0 (free-running)" % (self.private("lockstep"), self.private("real_time_factor"))
+                "parameter %s needs %s = 0 (free-running)"
+                % (self.private("lockstep"), self.private("real_time_factor"))
             )
         self.publish_clock = self.param("publish_clock", True, kind=bool)
         if not self.publish_clock and self.rtf != 1.0:
@@ -168,19 +158,9 @@ class StubSim(Component):
             check=lambda v: v in CONSTRAINTS,
             why="one of %s" % ", ".join(CONSTRAINTS),
         )
-        width = self.param("camera/width", 640, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
-        height = self.param("camera/height", 480, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
-        camera_rate = self.param(
-            "camera/rate", 30.0, kind=float, check=lambda v: 0 < v <= PHYSICS_RATE, why="in (0, %g] Hz" % PHYSICS_RATE
-        )
-        default_sensor = RGBDSensorModel.realsense_d435(width, height)
+        camera = CameraSettings(self, max_rate=PHYSICS_RATE)
+        self.cameras_in_managers = self.param("camera/in_drone_managers", False, kind=bool)
         nonneg = dict(kind=float, check=lambda v: v >= 0.0, why=">= 0")
-        image_sigma = self.param("noise/image_sigma", 2.0, **nonneg)
-        depth_sigma0 = self.param("noise/depth_sigma0", default_sensor.depth_sigma0, **nonneg)
-        depth_sigma_k = self.param("noise/depth_sigma_k", default_sensor.depth_sigma_k, **nonneg)
-        missing = self.param(
-            "noise/missing_depth_fraction", 0.01, kind=float, check=lambda v: 0.0 <= v < 1.0, why="in [0, 1)"
-        )
         wind_sigma = self.param("wind/sigma", 0.0, **nonneg)
         wind_tau = self.param("wind/tau", 2.0, kind=float, check=lambda v: v > 0.0, why="> 0 s")
         collision = self.param("collision_distance", 1.0, kind=float, check=lambda v: v > 0.0, why="> 0 m")
@@ -201,18 +181,17 @@ class StubSim(Component):
         )
         seed = self.param("seed", 0, kind=int)
 
-        cv2.setNumThreads(1)
-        self.sensor = RGBDSensorModel.realsense_d435(
-            width, height, depth_sigma0=depth_sigma0, depth_sigma_k=depth_sigma_k
-        )
-        self.renderer = RGBDRenderer(self.world, self.sensor, image_sigma, depth_sigma0, depth_sigma_k, missing, seed)
+        # the sensor model serves the markers' footprints; the renderer only when the cameras render here
+        self.sensor, self.renderer = camera.renderer(self.world, seed) if not self.cameras_in_managers else (None, None)
+        if self.sensor is None:
+            self.sensor = camera.sensor_model()
         self.sim = Simulation(
             self.world,
             uav_names,
             profile,
             constraints,
             PHYSICS_RATE,
-            camera_rate,
+            camera.rate,
             faults,
             wind_sigma,
             wind_tau,
@@ -220,8 +199,16 @@ class StubSim(Component):
             seed,
         )
         self.origin_frame = ORIGIN_FRAMES[profile]
-        self.wires = {n: _DroneWire(n, "%s/%s" % (n, self.origin_frame), profile) for n in uav_names}
-        self.camera_info = self._camera_info_template()
+        self.wires = {
+            n: _DroneWire(
+                n,
+                "%s/%s" % (n, self.origin_frame),
+                profile,
+                sensor=None if self.cameras_in_managers else self.sensor,
+                simulator=self.name if self.cameras_in_managers else None,
+            )
+            for n in uav_names
+        }
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
         if self.publish_clock and not rospy.get_param("/use_sim_time", False):
@@ -253,17 +240,6 @@ class StubSim(Component):
         self._running = False
 
     # -- static outputs ------------------------------------------------------------------------------------------
-    def _camera_info_template(self):
-        s = self.sensor
-        info = CameraInfo()
-        info.width, info.height = s.width, s.height
-        info.distortion_model = "plumb_bob"
-        info.D = [0.0] * 5
-        info.K = [s.fx, 0.0, s.cx, 0.0, s.fy, s.cy, 0.0, 0.0, 1.0]
-        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-        info.P = [s.fx, 0.0, s.cx, 0.0, 0.0, s.fy, s.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
-        return info
-
     def _publish_world(self):
         """Latched ground truth of the objects (markers, poses, JSON) and the static camera mounts."""
         frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
@@ -445,9 +421,26 @@ class StubSim(Component):
                 for d in self.sim.drones
             ]
         stamp = self._stamp(sim_time)
+        self._publish_clock(stamp)
+        self._publish_tf(stamp, self._publish_odometry(stamp, states))
+        if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
+            self._publish_ground_truth(stamp, states)
+        if self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0 and self.markers_pub.get_num_connections() > 0:
+            self._publish_markers(stamp)
+        for a, b, dist in collisions:
+            rospy.logwarn(
+                "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
+                % (self.name, a, b, dist, self.sim.collision_distance)
+            )
+            self.collision_pub.publish(String(data=json.dumps({"time": sim_time, "uavs": [a, b], "distance": dist})))
+
+    def _publish_clock(self, stamp):
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
-        transforms = []
+
+    def _publish_odometry(self, stamp, states):
+        """Every live drone's odometry (its estimator's output: here the true state); returns its poses."""
+        poses = []
         slow = self.sim.steps % int(round(PHYSICS_RATE / SLOW_ODOM_RATE)) == 0
         for drone, pos, rot, vel, yaw_rate, failed in states:
             if failed:
@@ -459,33 +452,30 @@ class StubSim(Component):
             odom.child_frame_id = wire.fcu_frame
             p = odom.pose.pose
             p.position.x, p.position.y, p.position.z = pos
-            q = _quaternion(rot)
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = q
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = _quaternion(rot)
             body_vel = rot.T @ vel
             odom.twist.twist.linear.x, odom.twist.twist.linear.y, odom.twist.twist.linear.z = body_vel
             odom.twist.twist.angular.z = yaw_rate
             wire.odom_pub.publish(odom)
             if slow and wire.slow_odom_pub is not None:
                 wire.slow_odom_pub.publish(odom)
+            poses.append((wire, p))
+        return poses
+
+    def _publish_tf(self, stamp, poses):
+        transforms = []
+        for wire, pose in poses:
             t = TransformStamped()
             t.header.stamp = stamp
             t.header.frame_id = wire.origin_frame
             t.child_frame_id = wire.fcu_frame
-            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = pos
-            t.transform.rotation = p.orientation
+            t.transform.translation.x = pose.position.x
+            t.transform.translation.y = pose.position.y
+            t.transform.translation.z = pose.position.z
+            t.transform.rotation = pose.orientation
             transforms.append(t)
         if transforms:
             self.tf_pub.sendTransform(transforms)
-        if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
-            self._publish_ground_truth(stamp, states)
-        if self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0 and self.markers_pub.get_num_connections() > 0:
-            self._publish_markers(stamp)
-        for a, b, dist in collisions:
-            rospy.logwarn(
-                "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
-                % (self.name, a, b, dist, self.sim.collision_distance)
-            )
-            self.collision_pub.publish(String(data=json.dumps({"time": sim_time, "uavs": [a, b], "distance": dist})))
 
     def _publish_ground_truth(self, stamp, states):
         msg = PoseArray()
@@ -528,25 +518,23 @@ class StubSim(Component):
         self.markers_pub.publish(out)
 
     def _publish_camera(self, drone):
+        """Render the frame here, or send its true pose to the camera in the drone's manager (sim_camera)."""
         with self.lock:
             pose = drone.camera_pose()
             sim_time = self.sim.time
-        rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
         stamp = self._stamp(sim_time)
         wire = self.wires[drone.name]
-        h, w = depth.shape
-        image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
-        image.header.stamp = stamp
-        image.header.frame_id = wire.optical_frame
-        depth_msg = Image(
-            height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w, data=depth.astype("<u2").tobytes()
-        )
-        depth_msg.header = image.header
-        info = self.camera_info
-        info.header = image.header
-        wire.image_pub.publish(image)
-        wire.depth_pub.publish(depth_msg)
-        wire.info_pub.publish(info)
+        if wire.camera is not None:
+            rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
+            wire.camera.publish(rgb, depth, stamp)
+        else:
+            msg = PoseStamped()
+            msg.header.stamp = stamp
+            msg.header.frame_id = wire.origin_frame
+            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose.position)
+            q = msg.pose.orientation
+            q.x, q.y, q.z, q.w = _quaternion(pose.rotation)
+            wire.camera_pose_pub.publish(msg)
         if self.lockstep_cameras is not None:
             self.lockstep_cameras.frame_sent(drone.name, stamp.to_sec())
 

@@ -22,6 +22,15 @@ FALSE_POSITIVE_SIZE = 0.1
 FALSE_POSITIVE_AT = (0.3, 0.2, 1.0)
 
 
+def false_positive_face(color):
+    """The false-positive object of the thesis' field experiment: a square of `color` ([r, g, b] in [0, 1])
+    hanging before the lens, fixed in the optical frame."""
+    h = 0.5 * FALSE_POSITIVE_SIZE
+    x, y, z = FALSE_POSITIVE_AT
+    corners = [[x - h, y - h, z], [x + h, y - h, z], [x + h, y + h, z], [x - h, y + h, z]]
+    return Face(corners, [255.0 * float(c) for c in color])
+
+
 class Faults:
     """Injected faults; a drone name of "" disables a fault."""
 
@@ -112,14 +121,10 @@ class Simulation:
             self.drones.append(SimDrone(name, i, body, control, phase))
         self.by_name = {d.name: d for d in self.drones}
         if self.faults.false_positive_uav:
-            self.by_name[self.faults.false_positive_uav].camera_faces.append(self._false_positive_face())
+            self.by_name[self.faults.false_positive_uav].camera_faces.append(
+                false_positive_face(self.faults.false_positive_color)
+            )
         self._colliding = set()
-
-    def _false_positive_face(self):
-        h = 0.5 * FALSE_POSITIVE_SIZE
-        x, y, z = FALSE_POSITIVE_AT
-        corners = [[x - h, y - h, z], [x + h, y - h, z], [x + h, y + h, z], [x - h, y + h, z]]
-        return Face(corners, [255.0 * c for c in self.faults.false_positive_color])
 
     # -- time ----------------------------------------------------------------------------------------------------
     def step(self):

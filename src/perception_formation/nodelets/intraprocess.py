@@ -1,0 +1,149 @@
+"""In-process transport for the components of one nodelet manager, as roscpp gives C++ nodelets.
+
+rospy has none: a component subscribing to a topic another component of the same process publishes gets it
+through a TCP connection to its own process, serialised, copied through the kernel and deserialised again. With
+`install()` (the manager calls it before loading components) a message published in the process is handed as the
+same object to the process's own subscribers of that topic, each on its own delivery thread with a queue of the
+subscriber's queue_size (oldest dropped), as rospy's per-connection threads do; subscribers in other processes
+still get it over TCPROS, and the process no longer opens TCP connections to itself.
+
+The contract is that of a C++ nodelet's ConstPtr: a published message is not changed afterwards, and a received
+message is not changed by its receiver (several components may hold the same object).
+"""
+
+import collections
+import threading
+
+import rospy
+from rospy import topics
+from rospy.impl import masterslave
+from rospy.impl.registration import get_topic_manager
+
+_lock = threading.Lock()
+_installed = False
+
+
+class _LocalConnection:
+    """What rospy's receive_callback reads from a connection (statistics only)."""
+
+    def __init__(self):
+        self.callerid_pub = rospy.get_name()
+        self.stat_bytes = 0
+
+
+class _LocalLink:
+    """Delivery of in-process messages to one subscribed topic: a bounded queue and a thread."""
+
+    def __init__(self, impl):
+        self.impl = impl
+        size = impl.queue_size if impl.queue_size and impl.queue_size > 0 else None
+        self.queue = collections.deque(maxlen=size)
+        self.cond = threading.Condition()
+        self.connection = _LocalConnection()
+        self.thread = threading.Thread(target=self._run, name="intraprocess %s" % impl.resolved_name, daemon=True)
+        self.thread.start()
+
+    def push(self, message, callback=None):
+        """Queue `message` for every callback of the topic, or only for `callback` (cb, cb_args)."""
+        with self.cond:
+            self.queue.append((message, callback))
+            self.cond.notify()
+
+    def _run(self):
+        while True:
+            with self.cond:
+                while not self.queue and not self.impl.closed:
+                    self.cond.wait(1.0)
+                if self.impl.closed:
+                    return
+                message, callback = self.queue.popleft()
+            if callback is None:
+                self.impl.receive_callback([message], self.connection)
+            else:
+                self.impl._invoke_callback(message, *callback)
+
+
+def _link(impl):
+    with _lock:
+        link = getattr(impl, "_pf_local_link", None)
+        if link is None or link.impl is not impl:
+            link = _LocalLink(impl)
+            impl._pf_local_link = link
+        return link
+
+
+def _compatible(impl, message):
+    return impl.data_class._md5sum == message._md5sum and impl.data_class._type == message._type
+
+
+def _stamp_header(message, resolved_name, latched):
+    """The connection header a TCPROS message carries (tf2's listener reads the publisher's callerid from it)."""
+    if getattr(message, "_connection_header", None) is None:
+        message._connection_header = {
+            "callerid": rospy.get_name(),
+            "topic": resolved_name,
+            "type": message._type,
+            "md5sum": message._md5sum,
+            "latching": "1" if latched else "0",
+        }
+
+
+def _local_subscriber(resolved_name):
+    impl = get_topic_manager().get_subscriber_impl(resolved_name)
+    if impl is None or impl.closed or not impl.callbacks:
+        return None
+    return impl
+
+
+def deliver(publisher_impl, message):
+    """Hand `message` to this process's subscribers of the publisher's topic."""
+    impl = _local_subscriber(publisher_impl.resolved_name)
+    if impl is None or not _compatible(impl, message):
+        return
+    _stamp_header(message, publisher_impl.resolved_name, publisher_impl.is_latch)
+    _link(impl).push(message)
+
+
+def install():
+    """Patch rospy in this process (idempotent): local delivery, no TCP to itself, local subscribers counted."""
+    global _installed
+    with _lock:
+        if _installed:
+            return
+        _installed = True
+
+    connect_topic = masterslave.ROSHandler._connect_topic
+
+    def _connect_topic(self, topic, pub_uri):
+        if self.uri and pub_uri.rstrip("/") == self.uri.rstrip("/"):
+            return 1, "in-process", 0  # delivered by deliver(), never through a socket to ourselves
+        return connect_topic(self, topic, pub_uri)
+
+    publish = topics._PublisherImpl.publish
+
+    def _publish(self, message, connection_override=None):
+        result = publish(self, message, connection_override)
+        if connection_override is None and not self.closed:
+            deliver(self, message)
+        return result
+
+    add_callback = topics._SubscriberImpl.add_callback
+
+    def _add_callback(self, cb, cb_args):
+        add_callback(self, cb, cb_args)
+        publisher = get_topic_manager().get_publisher_impl(self.resolved_name)
+        if publisher is not None and publisher.is_latch and publisher.latch is not None:
+            if _compatible(self, publisher.latch):
+                _stamp_header(publisher.latch, self.resolved_name, True)
+                _link(self).push(publisher.latch, (cb, cb_args))
+
+    get_num_connections = topics.Publisher.get_num_connections
+
+    def _get_num_connections(self):
+        local = 1 if self.impl is not None and _local_subscriber(self.impl.resolved_name) is not None else 0
+        return get_num_connections(self) + local
+
+    masterslave.ROSHandler._connect_topic = _connect_topic
+    topics._PublisherImpl.publish = _publish
+    topics._SubscriberImpl.add_callback = _add_callback
+    topics.Publisher.get_num_connections = _get_num_connections

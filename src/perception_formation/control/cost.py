@@ -86,6 +86,11 @@ class FormationCost:
         self.goal = np.asarray(goal, dtype=float).reshape(2)
         self.neighbours = np.asarray(neighbours, dtype=float).reshape(-1, 2)
         self.observation = observation if (observation is not None and weights.observation > 0) else None
+        # plain floats for __call__, which the optimiser evaluates 25 times per tick: on a 2-vector numpy's
+        # per-call overhead is most of the cost
+        self._anchor = (float(self.anchor[0]), float(self.anchor[1]))
+        self._goal = (float(self.goal[0]), float(self.goal[1]))
+        self._neighbours = [(float(x), float(y)) for x, y in self.neighbours]
 
     def terms(self, w):
         """{term name: (value, gradient)} at w; the observation term only when one is bound."""
@@ -102,12 +107,35 @@ class FormationCost:
         return out
 
     def __call__(self, w):
-        """(total cost, gradient) at w: the function the optimiser minimises."""
-        total, grad = 0.0, np.zeros(2)
-        for value, g in self.terms(w).values():
-            total += value
-            grad = grad + g
+        """(total cost, gradient) at w: the function the optimiser minimises (the sum of `terms`)."""
+        total, gx, gy = self.value_and_gradient(float(w[0]), float(w[1]))
+        grad = np.array([gx, gy])
+        if self.observation is not None:
+            value, g = self.observation.value_and_gradient(np.array([w[0], w[1]], dtype=float))
+            total += self.weights.observation * value
+            grad = grad + self.weights.observation * g
         return total, grad
+
+    def value_and_gradient(self, x, y):
+        """(cost, d/dx, d/dy) of the smoothness, attraction, goal-dip and neighbour terms at (x, y), in floats."""
+        c = self.weights
+        ax, ay = x - self._anchor[0], y - self._anchor[1]
+        dx, dy = x - self._goal[0], y - self._goal[1]
+        goal_sq = dx * dx + dy * dy
+        e = math.exp(-goal_sq / c.goal_width)
+        total = c.smoothness * (ax * ax + ay * ay) + c.attraction * goal_sq + c.goal_depth * (1.0 - e)
+        dip = c.goal_depth * e * 2.0 / c.goal_width
+        gx = 2.0 * c.smoothness * ax + 2.0 * c.attraction * dx + dip * dx
+        gy = 2.0 * c.smoothness * ay + 2.0 * c.attraction * dy + dip * dy
+        bump_sum, bx, by = 0.0, 0.0, 0.0
+        for ox, oy in self._neighbours:
+            nx, ny = x - ox, y - oy
+            b = c.obstacle_weight * math.exp(-(nx * nx + ny * ny) / c.obstacle_width)
+            bump_sum += b
+            bx += b * nx
+            by += b * ny
+        k = -2.0 / c.obstacle_width
+        return total + bump_sum, gx + k * bx, gy + k * by
 
     def term_values(self, w):
         """(names, values) of every term in TERM_NAMES order (observation 0 when not bound), for publishing."""

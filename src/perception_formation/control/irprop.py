@@ -40,27 +40,36 @@ class IRpropPlus:
         The gradient memory starts at zero in every call (the cost of a new tick is a new function), so the first
         iteration steps along -sign(gradient) with the persisting step sizes.
         """
-        x = np.array(x0, dtype=float).reshape(self.size)
-        grad_prev = np.zeros(self.size)
-        step_prev = np.zeros(self.size)
+        x = [float(v) for v in np.asarray(x0, dtype=float).reshape(self.size)]
+        deltas = [float(d) for d in self.deltas]
+        n = self.size
+        grad_prev = [0.0] * n
+        step_prev = [0.0] * n
         cost_prev = math.inf
+        # plain floats per coordinate: the controller's problem has two, where numpy's per-call overhead on
+        # 2-vectors would cost more than the cost function itself
         for _ in range(int(iterations)):
-            cost, grad = fun(x)
-            grad = np.asarray(grad, dtype=float).reshape(self.size)
-            product = grad_prev * grad
-            grow = product > 0
-            shrink = product < 0
-            keep = ~(grow | shrink)
-            self.deltas[grow] = np.minimum(self.deltas[grow] * self.eta_plus, self.delta_max)
-            self.deltas[shrink] = np.maximum(self.deltas[shrink] * self.eta_minus, self.delta_min)
-            step = np.zeros(self.size)
-            moving = grow | keep
-            step[moving] = -np.sign(grad[moving]) * self.deltas[moving]
-            if cost > cost_prev:
-                # The cost rose after a sign change: undo the last step of those coordinates (the back-tracking).
-                step[shrink] = -step_prev[shrink]
-            x = x + step
-            step_prev = np.where(shrink, 0.0, step)
-            grad_prev = np.where(shrink, 0.0, grad)
+            cost, grad = fun(np.array(x))
+            grad = [float(g) for g in np.asarray(grad, dtype=float).reshape(n)]
+            rose = cost > cost_prev
+            step = [0.0] * n
+            for i in range(n):
+                product = grad_prev[i] * grad[i]
+                if product < 0:
+                    deltas[i] = max(deltas[i] * self.eta_minus, self.delta_min)
+                    # the cost rose after a sign change: undo the last step of this coordinate (back-tracking)
+                    step[i] = -step_prev[i] if rose else 0.0
+                    x[i] += step[i]
+                    step_prev[i] = 0.0
+                    grad_prev[i] = 0.0
+                    continue
+                if product > 0:
+                    deltas[i] = min(deltas[i] * self.eta_plus, self.delta_max)
+                g = grad[i]
+                step[i] = -deltas[i] if g > 0 else deltas[i] if g < 0 else 0.0
+                x[i] += step[i]
+                step_prev[i] = step[i]
+                grad_prev[i] = g
             cost_prev = cost
-        return x
+        self.deltas = np.array(deltas)
+        return np.array(x)

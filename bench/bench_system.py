@@ -21,6 +21,8 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+#: run_all.py: no second run beside busy processes (this benchmark loads the machine itself)
+LOADED = False
 SIM_SECONDS = float(os.environ.get("PF_BENCH_SYSTEM_SIM_S", "20"))
 TEAMS = (3, 5, 10)
 ROS_PY = "/usr/bin/python3"

@@ -1,8 +1,13 @@
 #!/usr/bin/python3
 """`make bench`: runs every bench/bench_<name>.py, prints its figures, writes bench/results/latest.json.
 
-Each module exposes run() -> {figure: value}. Benchmarks print numbers; they never pass or fail on time.
+Each module exposes run() -> {figure: value}. Benchmarks print numbers; they never pass or fail on time. Every
+micro-benchmark runs twice, quiet and with two busy processes beside it (bench/load.py), and each figure X is also
+reported as X_loaded and X_loaded_ratio; a module with LOADED = False (bench_system, which loads the machine
+itself) runs once. Like every node, the benchmarks use one BLAS thread (perception_formation.blas_threads).
 """
+
+import perception_formation.blas_threads  # noqa: F401  (before numpy)
 
 import datetime
 import importlib.util
@@ -14,6 +19,9 @@ import time
 import traceback
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+from load import busy, with_loaded  # noqa: E402
 
 
 def machine():
@@ -56,6 +64,10 @@ def main(argv):
         try:
             spec.loader.exec_module(module)
             figures = module.run()
+            if getattr(module, "LOADED", True):
+                with busy(2):
+                    loaded = module.run()
+                figures = with_loaded(figures, loaded)
         except Exception:
             traceback.print_exc()
             failed.append(key)

@@ -7,7 +7,14 @@ import yaml
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 NODELETS = os.path.join(ROOT, "src", "perception_formation", "nodelets")
-COMPONENT_FILES = {"blob_det": "blob_det.py", "sens_fuse": "sens_fuse.py", "motion_optimizer": "motion_optimizer.py"}
+#: the modules that read a component's parameters (stub_sim's camera and noise: the camera settings it shares with
+#: sim_camera, which renders in the drones' managers)
+COMPONENT_FILES = {
+    "blob_det": ("blob_det.py",),
+    "sens_fuse": ("sens_fuse.py",),
+    "motion_optimizer": ("motion_optimizer.py",),
+    "stub_sim": ("stub_sim.py", "sim_camera.py"),
+}
 #: subtrees that are one dict-valued parameter, not a tree of parameters
 DICT_PARAMETERS = {"colors", "color_sets", "camera", "wind"}
 
@@ -43,5 +50,5 @@ def _cases():
 
 @pytest.mark.parametrize("config,component,key", sorted(set(_cases())))
 def test_config_key_is_read_by_its_component(config, component, key):
-    source = _read(os.path.join(NODELETS, COMPONENT_FILES.get(component, component + ".py")))
+    source = "".join(_read(os.path.join(NODELETS, name)) for name in COMPONENT_FILES[component])
     assert '"%s"' % key in source, "%s: %s/%s is not a parameter of %s" % (config, component, key, component)

@@ -1,32 +1,27 @@
 """StubSim: one global node that stands in for the MRS UAV System, Gazebo and a downward RealSense per drone.
 
 Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
-driven by the wall clock at the requested real-time factor and publishes /clock, odometry, tf and the rendered
-cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls at once.
-
-For RViz it links every drone's origin frame to the first drone's by an identity static transform (the origins
-coincide) and, while subscribed, publishes `/stub_sim/markers`: each drone's body at its true pose, its name,
-and its camera's footprint on the ground.
+driven by the wall clock at the requested real-time factor (0: free-running, as fast as the machine allows,
+optionally with the cameras in lockstep with the drones' perception, nodelets.camera_lockstep) and publishes
+/clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
+at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose is sent to the
+drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth.
 """
 
 import json
-import math
 import threading
 import time
 
-import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped
-from mrs_msgs.msg import PoseWithCovarianceArrayStamped, PoseWithCovarianceIdentified, ReferenceStamped
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from mrs_msgs.msg import ReferenceStamped
 from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger, TriggerResponse
-from visualization_msgs.msg import Marker, MarkerArray
 
-from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.nodelets.camera_lockstep import CameraLockstep
 from perception_formation.nodelets.sim_camera import (
@@ -36,41 +31,19 @@ from perception_formation.nodelets.sim_camera import (
     load_world_param,
     optical_frame,
 )
+from perception_formation.nodelets.sim_truth import SimTruth, quaternion
 from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
-from perception_formation.sim.footprint import ground_footprint
-from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN
-from perception_formation.sim.simulation import CAMERA_OFFSET_FCU, Faults, Simulation
+from perception_formation.sim.simulation import Faults, Simulation
 
 PHYSICS_RATE = 100.0
 SLOW_ODOM_RATE = 2.0
 GROUND_TRUTH_RATE = 20.0
 MARKER_RATE = 5.0
-#: Drone body marker (x, y, z) [m], and the height [m] of footprint lines above the ground (clear of the grid).
-BODY_SIZE = (0.6, 0.6, 0.15)
-FOOTPRINT_LIFT = 0.02
 #: Wall seconds over which the achieved real-time factor is measured and published.
 RTF_WINDOW = 2.0
 #: Physics steps run at most per loop pass; beyond that the simulation lags rather than bursts.
 MAX_STEPS_PER_PASS = 10
-
-
-def _quaternion(rot):
-    """(x, y, z, w) of a rotation matrix."""
-    m = rot
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        return ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2.0 * math.sqrt(max(1e-12, 1.0 + m[i, i] - m[j, j] - m[k, k]))
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (m[j, i] + m[i, j]) / s
-    q[k] = (m[k, i] + m[i, k]) / s
-    q[3] = (m[k, j] - m[j, k]) / s
-    return tuple(q)
 
 
 def _is_color(value):
@@ -217,12 +190,10 @@ class StubSim(Component):
             )
         self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
-        self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)
-        self.markers_pub = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
-        self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self._publish_world()
+        self.truth = SimTruth(self.private, self.sim, self.world, self.sensor, self.origin_frame, self.wires)
+        self.truth.publish_world(self._stamp(0.0))
         self._services = []
         self._subscribers = []
         for name in uav_names:
@@ -238,67 +209,6 @@ class StubSim(Component):
 
     def shutdown(self):
         self._running = False
-
-    # -- static outputs ------------------------------------------------------------------------------------------
-    def _publish_world(self):
-        """Latched ground truth of the objects (markers, poses, JSON) and the static camera mounts."""
-        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        stamp = self._stamp(0.0)
-        markers = MarkerArray()
-        poses = PoseWithCovarianceArrayStamped()
-        poses.header.frame_id = frame
-        poses.header.stamp = stamp
-        for i, obj in enumerate(self.world.objects):
-            m = Marker()
-            m.header.frame_id = frame
-            m.header.stamp = stamp
-            m.ns = obj.color_class() or "undetectable"
-            m.id = i
-            m.type = Marker.CYLINDER if obj.shape == "disc" else Marker.CUBE
-            m.action = Marker.ADD
-            m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in obj.position)
-            m.pose.orientation.z, m.pose.orientation.w = math.sin(0.5 * obj.yaw), math.cos(0.5 * obj.yaw)
-            m.scale.x = m.scale.y = obj.size
-            m.scale.z = obj.thickness
-            m.color.r, m.color.g, m.color.b = obj.color
-            m.color.a = 1.0
-            markers.markers.append(m)
-            p = PoseWithCovarianceIdentified()
-            p.id = i
-            p.pose.position.x, p.pose.position.y, p.pose.position.z = (float(v) for v in obj.top_center)
-            p.pose.orientation.w = 1.0
-            poses.poses.append(p)
-        self.objects_pub = rospy.Publisher(self.private("ground_truth/objects"), MarkerArray, queue_size=1, latch=True)
-        self.objects_pub.publish(markers)
-        self.object_poses_pub = rospy.Publisher(
-            self.private("ground_truth/object_poses"), PoseWithCovarianceArrayStamped, queue_size=1, latch=True
-        )
-        self.object_poses_pub.publish(poses)
-        description = self.world.to_dict()
-        description["uav_names"] = [d.name for d in self.sim.drones]
-        description["frame_id"] = frame
-        self.world_pub = rospy.Publisher(self.private("ground_truth/world"), String, queue_size=1, latch=True)
-        self.world_pub.publish(String(data=json.dumps(description)))
-        mounts = []
-        qx, qy, qz, qw = _quaternion(R_FCU_OPTICAL_DOWN)
-        for drone in self.sim.drones:
-            wire = self.wires[drone.name]
-            t = TransformStamped()
-            t.header.stamp = stamp
-            t.header.frame_id = wire.fcu_frame
-            t.child_frame_id = wire.optical_frame
-            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = CAMERA_OFFSET_FCU
-            t.transform.rotation.x, t.transform.rotation.y = qx, qy
-            t.transform.rotation.z, t.transform.rotation.w = qz, qw
-            mounts.append(t)
-        for drone in self.sim.drones[1:]:
-            t = TransformStamped()
-            t.header.stamp = stamp
-            t.header.frame_id = frame
-            t.child_frame_id = self.wires[drone.name].origin_frame
-            t.transform.rotation.w = 1.0
-            mounts.append(t)
-        self.static_tf.sendTransform(mounts)
 
     # -- services ------------------------------------------------------------------------------------------------
     def _advertise(self, name):
@@ -424,9 +334,10 @@ class StubSim(Component):
         self._publish_clock(stamp)
         self._publish_tf(stamp, self._publish_odometry(stamp, states))
         if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
-            self._publish_ground_truth(stamp, states)
-        if self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0 and self.markers_pub.get_num_connections() > 0:
-            self._publish_markers(stamp)
+            self.truth.publish_poses(stamp, states)
+        markers_due = self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0
+        if markers_due and self.truth.markers_pub.get_num_connections() > 0:
+            self.truth.publish_markers(stamp, self.lock)
         for a, b, dist in collisions:
             rospy.logwarn(
                 "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
@@ -452,7 +363,7 @@ class StubSim(Component):
             odom.child_frame_id = wire.fcu_frame
             p = odom.pose.pose
             p.position.x, p.position.y, p.position.z = pos
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = _quaternion(rot)
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = quaternion(rot)
             body_vel = rot.T @ vel
             odom.twist.twist.linear.x, odom.twist.twist.linear.y, odom.twist.twist.linear.z = body_vel
             odom.twist.twist.angular.z = yaw_rate
@@ -477,46 +388,6 @@ class StubSim(Component):
         if transforms:
             self.tf_pub.sendTransform(transforms)
 
-    def _publish_ground_truth(self, stamp, states):
-        msg = PoseArray()
-        msg.header.stamp = stamp
-        msg.header.frame_id = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        for _drone, pos, rot, _vel, _rate, _failed in states:
-            pose = Pose()
-            pose.position.x, pose.position.y, pose.position.z = pos
-            q = _quaternion(rot)
-            pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
-            msg.poses.append(pose)
-        self.gt_pub.publish(msg)
-
-    def _publish_markers(self, stamp):
-        """Every drone's body (grey once failed), name and camera footprint (while its camera runs)."""
-        with self.lock:
-            drones = [
-                (d.name, d.body.true_position(), d.body.true_rotation(), d.camera_pose(), d.failed, d.camera_running)
-                for d in self.sim.drones
-            ]
-        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        fleet = [d.name for d in self.sim.drones]
-        out = MarkerArray()
-        for name, pos, rot, camera, failed, camera_running in drones:
-            index = mk.drone_index(name, fleet)
-            color = (0.4, 0.4, 0.4, 1.0) if failed else mk.drone_color(name, fleet)
-            body = mk.at(mk.make_marker(frame, stamp, "bodies", index, Marker.CUBE, color, BODY_SIZE), pos)
-            q = _quaternion(rot)
-            body.pose.orientation.x, body.pose.orientation.y, body.pose.orientation.z, body.pose.orientation.w = q
-            label = mk.make_marker(
-                frame, stamp, "names", index, Marker.TEXT_VIEW_FACING, (1.0, 1.0, 1.0, 1.0), (0, 0, 0.5)
-            )
-            label.text = name
-            out.markers += [body, mk.at(label, (pos[0], pos[1], pos[2] + 0.6))]
-            corners = ground_footprint(camera, self.sensor) if camera_running else None
-            if corners is not None:
-                corners[:, 2] += FOOTPRINT_LIFT
-                line = mk.make_marker(frame, stamp, "footprints", index, Marker.LINE_STRIP, color, (0.06, 0, 0))
-                out.markers.append(mk.through(line, list(corners) + [corners[0]]))
-        self.markers_pub.publish(out)
-
     def _publish_camera(self, drone):
         """Render the frame here, or send its true pose to the camera in the drone's manager (sim_camera)."""
         with self.lock:
@@ -533,7 +404,7 @@ class StubSim(Component):
             msg.header.frame_id = wire.origin_frame
             msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose.position)
             q = msg.pose.orientation
-            q.x, q.y, q.z, q.w = _quaternion(pose.rotation)
+            q.x, q.y, q.z, q.w = quaternion(pose.rotation)
             wire.camera_pose_pub.publish(msg)
         if self.lockstep_cameras is not None:
             self.lockstep_cameras.frame_sent(drone.name, stamp.to_sec())

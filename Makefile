@@ -32,4 +32,5 @@ format: build
 	@.catkin_ws/tools-venv/bin/ruff format . && .catkin_ws/tools-venv/bin/ruff check --fix .
 
 clean:
-	rm -rf .catkin_ws .venv38 bench/results
+	rm -rf .catkin_ws .venv38
+	find bench/results -mindepth 1 ! -name latest.json -delete 2>/dev/null || true

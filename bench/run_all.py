@@ -7,8 +7,6 @@ reported as X_loaded and X_loaded_ratio; a module with LOADED = False (bench_sys
 itself) runs once. Like every node, the benchmarks use one BLAS thread (perception_formation.blas_threads).
 """
 
-import perception_formation.blas_threads  # noqa: F401  (before numpy)
-
 import datetime
 import importlib.util
 import json
@@ -17,6 +15,8 @@ import platform
 import sys
 import time
 import traceback
+
+import perception_formation.blas_threads  # noqa: F401  (before numpy)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)

@@ -228,7 +228,7 @@ def wait_sim(rospy, condition, wall_timeout, what):
         time.sleep(0.02)
 
 
-def start_profilers(py_spy, processes, directory, rate):
+def start_profilers(py_spy, processes, directory, rate, gil=False):
     os.makedirs(directory, exist_ok=True)
     profilers = {}
     for name, pid in processes.items():
@@ -236,6 +236,7 @@ def start_profilers(py_spy, processes, directory, rate):
             continue
         out = os.path.join(directory, "%s.txt" % name.replace("/", "_"))
         cmd = [py_spy, "record", "--nonblocking", "--format", "raw", "--rate", str(rate), "-o", out, "--pid", str(pid)]
+        cmd += ["--gil"] if gil else []
         log = open(out + ".log", "w")
         profilers[name] = (subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), out)
     return profilers
@@ -284,7 +285,7 @@ def measure(args):
         settle = rospy.get_time() + SETTLE_SIM_S
         wait_sim(rospy, lambda: rospy.get_time() >= settle, args.timeout, "the settling time")
         processes = ros_processes(system.process.pid)
-        profilers = start_profilers(args.py_spy, processes, args.profile, args.rate) if args.profile else {}
+        profilers = start_profilers(args.py_spy, processes, args.profile, args.rate, args.gil) if args.profile else {}
         cpu0 = {name: cpu_seconds(pid) for name, pid in processes.items()}
         det0, ref0 = dict(counters.detections), dict(counters.references)
         wall0, sim0 = time.monotonic(), rospy.get_time()
@@ -331,6 +332,7 @@ def main(argv):
     parser.add_argument("--profile", help="directory for py-spy's raw profiles (off when not given)")
     parser.add_argument("--py-spy", default="py-spy")
     parser.add_argument("--rate", type=int, default=25, help="py-spy samples per second")
+    parser.add_argument("--gil", action="store_true", help="py-spy samples only the thread holding the GIL")
     parser.add_argument("--sim-params", default="", help="JSON of extra stub_sim parameters")
     args = parser.parse_args(argv)
     print(json.dumps(measure(args)))

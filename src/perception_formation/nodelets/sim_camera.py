@@ -19,6 +19,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Header
 
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.perception.projection import quaternion_to_rotation
@@ -108,8 +109,16 @@ class CameraWire:
         info.P = [s.fx, 0.0, s.cx, 0.0, 0.0, s.fy, s.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
         return info
 
+    def images_wanted(self):
+        """Whether anyone (in this process or another) subscribes to the colour or depth image: rendering a
+        frame nobody reads is the largest cost of a camera."""
+        return self.image_pub.get_num_connections() > 0 or self.depth_pub.get_num_connections() > 0
+
+    def publish_info(self, header):
+        self.info_pub.publish(self.camera_info(header))
+
     def publish(self, rgb, depth, stamp):
-        """Publish one frame (fresh message objects: in-process receivers keep them)."""
+        """Publish one frame and its camera_info (fresh message objects: in-process receivers keep them)."""
         h, w = depth.shape
         image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
         image.header.stamp = stamp
@@ -120,7 +129,7 @@ class CameraWire:
         depth_msg.header = image.header
         self.image_pub.publish(image)
         self.depth_pub.publish(depth_msg)
-        self.info_pub.publish(self.camera_info(image.header))
+        self.publish_info(image.header)
 
     def unregister(self):
         for pub in (self.image_pub, self.depth_pub, self.info_pub):
@@ -158,6 +167,9 @@ class SimCamera(Component):
 
     def on_pose(self, msg):
         if not self.is_initialized:
+            return
+        if not self.wire.images_wanted():
+            self.wire.publish_info(Header(stamp=msg.header.stamp, frame_id=self.wire.frame))
             return
         p, q = msg.pose.position, msg.pose.orientation
         pose = CameraPose(np.array([p.x, p.y, p.z]), quaternion_to_rotation(q.x, q.y, q.z, q.w))

@@ -19,7 +19,7 @@ from mrs_msgs.msg import ReferenceStamped
 from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64, String
+from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger, TriggerResponse
 
 from perception_formation.nodelets.base import Component, ParamError
@@ -395,6 +395,9 @@ class StubSim(Component):
             sim_time = self.sim.time
         stamp = self._stamp(sim_time)
         wire = self.wires[drone.name]
+        if wire.camera is not None and not wire.camera.images_wanted():
+            wire.camera.publish_info(Header(stamp=stamp, frame_id=wire.optical_frame))
+            return
         if wire.camera is not None:
             rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
             wire.camera.publish(rgb, depth, stamp)

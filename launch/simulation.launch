@@ -3,6 +3,8 @@
   <arg name="uav_names" default="[uav1, uav2, uav3]"/>
   <arg name="world" default="grass_plane_color_boxes" doc="name in config/worlds or a path to a world YAML"/>
   <arg name="rtf" default="1.0" doc="real-time factor of the simulated clock; 0: free-running (as fast as it can)"/>
+  <arg name="lockstep" default="false"
+       doc="with rtf 0: each camera frame waits until its drone's BlobDet answered the previous one"/>
   <arg name="mrs_profile" default="1.0"/>
   <arg name="seed" default="0"/>
   <arg name="start_uavs" default="true" doc="false: the simulator only (tmux starts one uav.launch per drone)"/>
@@ -25,6 +27,7 @@
 
   <node pkg="perception_formation" type="stub_sim" name="stub_sim" output="screen" required="true">
     <rosparam command="load" file="$(find perception_formation)/config/stub_sim.yaml"/>
+    <param if="$(arg lockstep)" name="lockstep" value="true"/>
     <rosparam if="$(eval arg('sim_config') != '')" command="load" file="$(arg sim_config)"/>
     <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
     <param name="world" value="$(arg world)"/>

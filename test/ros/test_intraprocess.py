@@ -1,0 +1,92 @@
+"""In-process transport of the nodelet manager: same object inside the process, TCPROS outside, no TCP to itself."""
+
+import os
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+NODE = textwrap.dedent(
+    """
+    import json, sys, threading, time
+    import rospy
+    from std_msgs.msg import String
+    from perception_formation.nodelets import intraprocess
+
+    rospy.init_node("intra_node")
+    intraprocess.install()
+    got, late = [], []
+    sent = [String(data="m%d" % k) for k in range(5)]
+    pub = rospy.Publisher("/intra/a", String, queue_size=10)
+    latched = rospy.Publisher("/intra/latched", String, queue_size=1, latch=True)
+    sub = rospy.Subscriber("/intra/a", String, got.append, queue_size=10)
+    latched_msg = String(data="latched")
+    latched.publish(latched_msg)
+    late_sub = rospy.Subscriber("/intra/latched", String, late.append, queue_size=1)
+    deadline = time.time() + 20
+    while pub.impl.get_num_connections() < 1 and time.time() < deadline:  # the external echo
+        time.sleep(0.05)
+    time.sleep(0.5)
+    local_counted = pub.get_num_connections()
+    for msg in sent:
+        pub.publish(msg)
+        time.sleep(0.05)
+    deadline = time.time() + 5
+    while (len(got) < len(sent) or not late) and time.time() < deadline:
+        time.sleep(0.05)
+    print(json.dumps({
+        "same_objects": len(got) == len(sent) and all(a is b for a, b in zip(got, sent)),
+        "order": [m.data for m in got],
+        "tcp_connections": pub.impl.get_num_connections(),
+        "counted": local_counted,
+        "latched_same": bool(late) and late[0] is latched_msg,
+        "callerid": got[0]._connection_header["callerid"] if got else None,
+    }))
+    sys.stdout.flush()
+    """
+)
+
+
+def _free_port():
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture
+def master(tmp_path):
+    port = _free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_LOG_DIR=str(tmp_path / "log"))
+    core = subprocess.Popen(
+        ["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )  # fmt: skip
+    time.sleep(3.0)
+    yield env
+    os.killpg(core.pid, 2)
+    core.wait(timeout=30)
+
+
+def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(master, tmp_path):
+    import json
+
+    echo = subprocess.Popen(
+        ["rostopic", "echo", "-n", "5", "/intra/a"], env=master, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )  # fmt: skip
+    node = subprocess.run(
+        [sys.executable, "-c", NODE], env=master, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60
+    )
+    assert node.returncode == 0, node.stderr.decode(errors="replace")[-2000:]
+    result = json.loads(node.stdout.decode().strip().splitlines()[-1])
+    echoed, _ = echo.communicate(timeout=20)
+    assert result["same_objects"], result
+    assert result["order"] == ["m0", "m1", "m2", "m3", "m4"]
+    assert result["tcp_connections"] == 1  # the external echo only: no connection to itself
+    assert result["counted"] == 2  # get_num_connections() counts the in-process subscriber too
+    assert result["latched_same"], result
+    assert result["callerid"] == "/intra_node"
+    assert echoed.decode().count("data:") == 5

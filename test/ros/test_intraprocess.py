@@ -77,9 +77,7 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
         ["rostopic", "echo", "-n", "5", "/intra/a"], env=master, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
         start_new_session=True,
     )  # fmt: skip
-    node = subprocess.run(
-        [sys.executable, "-c", NODE], env=master, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60
-    )
+    node = subprocess.run([sys.executable, "-c", NODE], env=master, capture_output=True, timeout=60)
     assert node.returncode == 0, node.stderr.decode(errors="replace")[-2000:]
     result = json.loads(node.stdout.decode().strip().splitlines()[-1])
     echoed, _ = echo.communicate(timeout=20)

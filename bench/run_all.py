@@ -30,6 +30,7 @@ def machine():
         "platform": platform.platform(),
         "cpu_count": os.cpu_count(),
         "processor": platform.processor(),
+        "load_average_at_start": os.getloadavg()[0],
     }
     try:
         with open("/proc/cpuinfo") as handle:

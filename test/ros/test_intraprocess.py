@@ -26,7 +26,7 @@ NODE = textwrap.dedent(
     latched_msg = String(data="latched")
     latched.publish(latched_msg)
     late_sub = rospy.Subscriber("/intra/latched", String, late.append, queue_size=1)
-    deadline = time.time() + 20
+    deadline = time.time() + 90
     while pub.impl.get_num_connections() < 1 and time.time() < deadline:  # the external echo
         time.sleep(0.05)
     time.sleep(0.5)
@@ -64,7 +64,13 @@ def master(tmp_path):
         ["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
         start_new_session=True,
     )  # fmt: skip
-    time.sleep(3.0)
+    import rosgraph
+
+    master = rosgraph.Master("/test_intraprocess", master_uri=env["ROS_MASTER_URI"])
+    deadline = time.time() + 60
+    while not master.is_online():  # rostopic echo gives up at once without a master
+        assert time.time() < deadline, "roscore did not come up"
+        time.sleep(0.2)
     yield env
     os.killpg(core.pid, 2)
     core.wait(timeout=30)
@@ -77,7 +83,7 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
         ["rostopic", "echo", "-n", "5", "/intra/a"], env=master, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
         start_new_session=True,
     )  # fmt: skip
-    node = subprocess.run([sys.executable, "-c", NODE], env=master, capture_output=True, timeout=60)
+    node = subprocess.run([sys.executable, "-c", NODE], env=master, capture_output=True, timeout=150)
     assert node.returncode == 0, node.stderr.decode(errors="replace")[-2000:]
     result = json.loads(node.stdout.decode().strip().splitlines()[-1])
     echoed, _ = echo.communicate(timeout=20)

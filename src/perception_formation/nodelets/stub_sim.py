@@ -5,7 +5,8 @@ driven by the wall clock at the requested real-time factor (0: free-running, as 
 optionally with the cameras in lockstep with the drones' perception, nodelets.camera_lockstep) and publishes
 /clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
 at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose is sent to the
-drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth.
+drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth;
+the MRS command services: nodelets.sim_control.
 """
 
 import json
@@ -15,12 +16,9 @@ import time
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped
-from mrs_msgs.msg import ReferenceStamped
-from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Header, String
-from std_srvs.srv import Trigger, TriggerResponse
 
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.nodelets.camera_lockstep import CameraLockstep
@@ -31,6 +29,7 @@ from perception_formation.nodelets.sim_camera import (
     load_world_param,
     optical_frame,
 )
+from perception_formation.nodelets.sim_control import advertise_control
 from perception_formation.nodelets.sim_truth import SimTruth, quaternion
 from perception_formation.sim.control_interface import ORIGIN_FRAMES
 from perception_formation.sim.flight import CONSTRAINTS
@@ -194,10 +193,11 @@ class StubSim(Component):
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self.truth = SimTruth(self.private, self.sim, self.world, self.sensor, self.origin_frame, self.wires)
         self.truth.publish_world(self._stamp(0.0))
-        self._services = []
-        self._subscribers = []
+        self._services, self._subscribers = [], []
         for name in uav_names:
-            self._advertise(name)
+            services, subscriber = advertise_control(self, name)
+            self._services += services
+            self._subscribers.append(subscriber)
         self.wall_base = None  # set when the loop starts
         self._running = True
         self._thread = threading.Thread(target=self._loop, name="stub_sim_loop", daemon=True)
@@ -209,63 +209,6 @@ class StubSim(Component):
 
     def shutdown(self):
         self._running = False
-
-    # -- services ------------------------------------------------------------------------------------------------
-    def _advertise(self, name):
-        def answer(kind, result):
-            ok, msg = result
-            if not ok:
-                rospy.logwarn_throttle(1.0, "[%s] %s %s refused: %s" % (self.name, name, kind, msg))
-            return ok, msg
-
-        def reference_srv(req):
-            with self.lock:
-                ok, msg = answer(
-                    "reference",
-                    self.sim.reference(name, req.header.frame_id, _point(req.reference), req.reference.heading),
-                )
-            return ReferenceStampedSrvResponse(success=ok, message=msg)
-
-        def reference_topic(msg):
-            if not self.is_initialized:
-                return
-            with self.lock:
-                answer(
-                    "reference (topic)",
-                    self.sim.reference(name, msg.header.frame_id, _point(msg.reference), msg.reference.heading),
-                )
-
-        def goto_srv(req):
-            with self.lock:
-                ok, msg = answer("goto", self.sim.goto(name, list(req.goal)))
-            return Vec4Response(success=ok, message=msg)
-
-        def goto_relative_srv(req):
-            with self.lock:
-                ok, msg = answer("goto_relative", self.sim.goto_relative(name, list(req.goal)))
-            return Vec4Response(success=ok, message=msg)
-
-        def takeoff_srv(_req):
-            with self.lock:
-                ok, msg = answer("takeoff", self.sim.takeoff(name))
-            return TriggerResponse(success=ok, message=msg)
-
-        def land_srv(_req):
-            with self.lock:
-                ok, msg = answer("land", self.sim.land(name))
-            return TriggerResponse(success=ok, message=msg)
-
-        base = "/" + name
-        self._services += [
-            rospy.Service(base + "/control_manager/reference", ReferenceStampedSrv, reference_srv),
-            rospy.Service(base + "/control_manager/goto", Vec4, goto_srv),
-            rospy.Service(base + "/control_manager/goto_relative", Vec4, goto_relative_srv),
-            rospy.Service(base + "/uav_manager/takeoff", Trigger, takeoff_srv),
-            rospy.Service(base + "/uav_manager/land", Trigger, land_srv),
-        ]
-        self._subscribers.append(
-            rospy.Subscriber(base + "/control_manager/reference", ReferenceStamped, reference_topic, queue_size=10)
-        )
 
     # -- the loop ------------------------------------------------------------------------------------------------
     def _stamp(self, sim_time):
@@ -411,8 +354,3 @@ class StubSim(Component):
             wire.camera_pose_pub.publish(msg)
         if self.lockstep_cameras is not None:
             self.lockstep_cameras.frame_sent(drone.name, stamp.to_sec())
-
-
-def _point(reference):
-    p = reference.position
-    return [p.x, p.y, p.z]

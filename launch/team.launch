@@ -9,6 +9,7 @@
   <arg name="RUN_TYPE" default="simulation"/>
   <arg name="required" default="false"
        doc="false: one drone's crashed stack does not end the others' (the simulator stays required)"/>
+  <arg name="sim_camera" default="false"/>
   <arg name="first" value="$(eval arg('team').strip('[] ').split(',')[0].strip())"/>
   <arg name="rest" value="$(eval '[' + ','.join(n.strip() for n in arg('team').strip('[] ').split(',')[1:]) + ']')"/>
 
@@ -20,6 +21,7 @@
     <arg name="standalone" value="$(arg standalone)"/>
     <arg name="custom_config" value="$(arg custom_config)"/>
     <arg name="required" value="$(arg required)"/>
+    <arg name="sim_camera" value="$(arg sim_camera)"/>
   </include>
   <include if="$(eval arg('rest') != '[]')" file="$(find perception_formation)/launch/team.launch">
     <arg name="uav_names" value="$(arg uav_names)"/>
@@ -29,5 +31,6 @@
     <arg name="custom_config" value="$(arg custom_config)"/>
     <arg name="RUN_TYPE" value="$(arg RUN_TYPE)"/>
     <arg name="required" value="$(arg required)"/>
+    <arg name="sim_camera" value="$(arg sim_camera)"/>
   </include>
 </launch>

@@ -11,6 +11,13 @@
   <arg name="respawn" default="false"/>
   <arg name="required" default="$(eval not arg('respawn'))"
        doc="true: the death of this drone's process ends the whole launch (team.launch passes false)"/>
+  <arg name="sim_camera" default="false"
+       doc="true: the stub simulator's camera of this drone renders in its manager (simulation.launch sets it)"/>
+
+  <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
+  <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
+  <env name="OMP_NUM_THREADS" value="$(optenv OMP_NUM_THREADS 1)"/>
+  <env name="MKL_NUM_THREADS" value="$(optenv MKL_NUM_THREADS 1)"/>
 
   <group ns="$(arg UAV_NAME)">
     <rosparam param="uav_names" subst_value="true">$(arg uav_names)</rosparam>
@@ -29,7 +36,7 @@
 
     <node unless="$(arg standalone)" pkg="perception_formation" type="nodelet_manager" name="pf_manager"
           output="screen" required="$(arg required)" respawn="$(arg respawn)">
-      <param name="components" value="$(arg components)"/>
+      <param name="components" value="$(eval ('sim_camera ' if arg('sim_camera') else '') + arg('components'))"/>
     </node>
 
     <group if="$(arg standalone)">

@@ -1,83 +1,48 @@
 """StubSim: one global node that stands in for the MRS UAV System, Gazebo and a downward RealSense per drone.
 
 Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
-driven by the wall clock at the requested real-time factor and publishes /clock, odometry, tf and the rendered
-cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls at once.
-
-For RViz it links every drone's origin frame to the first drone's by an identity static transform (the origins
-coincide) and, while subscribed, publishes `/stub_sim/markers`: each drone's body at its true pose, its name,
-and its camera's footprint on the ground.
+driven by the wall clock at the requested real-time factor (0: free-running, as fast as the machine allows,
+optionally with the cameras in lockstep with the drones' perception, nodelets.camera_lockstep) and publishes
+/clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
+at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose is sent to the
+drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth;
+the MRS command services: nodelets.sim_control.
 """
 
 import json
-import math
-import os
 import threading
 import time
 
-import cv2
-import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Pose, PoseArray, TransformStamped
-from mrs_msgs.msg import PoseWithCovarianceArrayStamped, PoseWithCovarianceIdentified, ReferenceStamped
-from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvResponse, Vec4, Vec4Response
+from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float64, String
-from std_srvs.srv import Trigger, TriggerResponse
-from visualization_msgs.msg import Marker, MarkerArray
+from std_msgs.msg import Float64, Header, String
 
 from perception_formation import mrs_profile
-from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component, ParamError
-from perception_formation.perception.sensor_model import RGBDSensorModel
+from perception_formation.nodelets.camera_lockstep import CameraLockstep
+from perception_formation.nodelets.sim_camera import (
+    CameraSettings,
+    CameraWire,
+    camera_pose_topic,
+    load_world_param,
+    optical_frame,
+)
+from perception_formation.nodelets.sim_control import advertise_control
+from perception_formation.nodelets.sim_truth import SimTruth, quaternion
 from perception_formation.sim.flight import CONSTRAINTS
-from perception_formation.sim.footprint import ground_footprint
-from perception_formation.sim.renderer import R_FCU_OPTICAL_DOWN, RGBDRenderer
-from perception_formation.sim.simulation import CAMERA_OFFSET_FCU, Faults, Simulation
-from perception_formation.sim.world import load_world, resolve_world_path
+from perception_formation.sim.simulation import Faults, Simulation
 
 PHYSICS_RATE = 100.0
 SLOW_ODOM_RATE = 2.0
 GROUND_TRUTH_RATE = 20.0
 MARKER_RATE = 5.0
-#: Drone body marker (x, y, z) [m], and the height [m] of footprint lines above the ground (clear of the grid).
-BODY_SIZE = (0.6, 0.6, 0.15)
-FOOTPRINT_LIFT = 0.02
 #: Wall seconds over which the achieved real-time factor is measured and published.
 RTF_WINDOW = 2.0
 #: Physics steps run at most per loop pass; beyond that the simulation lags rather than bursts.
 MAX_STEPS_PER_PASS = 10
-
-
-def _worlds_dir():
-    try:
-        import rospkg
-
-        return os.path.join(rospkg.RosPack().get_path("perception_formation"), "config", "worlds")
-    except Exception:  # not in a ROS package path: the source tree layout
-        here = os.path.dirname(os.path.abspath(__file__))
-        return os.path.normpath(os.path.join(here, "..", "..", "..", "config", "worlds"))
-
-
-def _quaternion(rot):
-    """(x, y, z, w) of a rotation matrix."""
-    m = rot
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        return ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2.0 * math.sqrt(max(1e-12, 1.0 + m[i, i] - m[j, j] - m[k, k]))
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (m[j, i] + m[i, j]) / s
-    q[k] = (m[k, i] + m[i, k]) / s
-    q[3] = (m[k, j] - m[j, k]) / s
-    return tuple(q)
 
 
 def _is_color(value):
@@ -89,13 +54,13 @@ def _is_color(value):
 
 
 class _DroneWire:
-    """Publishers and frame names of one drone."""
+    """Publishers and frame names of one drone; its camera either renders here or in the drone's manager."""
 
-    def __init__(self, name, origin_frame, profile):
+    def __init__(self, name, origin_frame, profile, sensor=None, simulator=None):
         self.name = name
         self.origin_frame = origin_frame
         self.fcu_frame = name + "/fcu"
-        self.optical_frame = name + "/rgbd_down/color_optical"
+        self.optical_frame = optical_frame(name)
         topics = mrs_profile.profile(profile)
         self.odom_pub = rospy.Publisher("/%s/%s" % (name, topics.odometry_topic), Odometry, queue_size=10)
         self.slow_odom_pub = (
@@ -103,9 +68,10 @@ class _DroneWire:
             if topics.slow_odometry_topic
             else None
         )
-        self.image_pub = rospy.Publisher("/%s/rgbd_down/color/image_raw" % name, Image, queue_size=2)
-        self.depth_pub = rospy.Publisher("/%s/rgbd_down/aligned_depth_to_color/image_raw" % name, Image, queue_size=2)
-        self.info_pub = rospy.Publisher("/%s/rgbd_down/color/camera_info" % name, CameraInfo, queue_size=2)
+        self.camera = CameraWire(name, sensor) if sensor is not None else None
+        self.camera_pose_pub = (
+            rospy.Publisher(camera_pose_topic(simulator, name), PoseStamped, queue_size=2) if simulator else None
+        )
 
 
 class StubSim(Component):
@@ -115,11 +81,7 @@ class StubSim(Component):
 
     def initialize(self):
         uav_names = self.load_uav_names()
-        world_name = self.param("world", kind=str, why="a world yaml path or a name in config/worlds")
-        try:
-            self.world = load_world(resolve_world_path(world_name, _worlds_dir()))
-        except (ValueError, OSError) as err:
-            raise ParamError("parameter %s: %s" % (self.private("world"), err))
+        self.world = load_world_param(self)
         if len(self.world.spawns) < len(uav_names):
             raise ParamError(
                 "parameter %s: world %s has %d spawns for %d drones"
@@ -134,8 +96,22 @@ class StubSim(Component):
         )
         profile = "%s" % profile  # an unquoted 1.5 in a launch file arrives as a float
         self.rtf = self.param(
-            "real_time_factor", 1.0, kind=float, check=lambda v: 0.01 <= v <= 100.0, why="in [0.01, 100]"
+            "real_time_factor",
+            1.0,
+            kind=float,
+            check=lambda v: v == 0.0 or 0.01 <= v <= 100.0,
+            why="in [0.01, 100], or 0: free-running, as fast as the machine allows",
         )
+        self.lockstep = self.param("lockstep", False, kind=bool)
+        lockstep_topic = self.param("lockstep_topic", "blob_det/detections", kind=str, check=bool, why="a topic name")
+        self.lockstep_timeout = self.param(
+            "lockstep_timeout", 0.5, kind=float, check=lambda v: 0.0 < v <= 10.0, why="in (0, 10] wall seconds"
+        )
+        if self.lockstep and self.rtf != 0.0:
+            raise ParamError(
+                "parameter %s needs %s = 0 (free-running)"
+                % (self.private("lockstep"), self.private("real_time_factor"))
+            )
         self.publish_clock = self.param("publish_clock", True, kind=bool)
         if not self.publish_clock and self.rtf != 1.0:
             raise ParamError(
@@ -149,19 +125,9 @@ class StubSim(Component):
             check=lambda v: v in CONSTRAINTS,
             why="one of %s" % ", ".join(CONSTRAINTS),
         )
-        width = self.param("camera/width", 640, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
-        height = self.param("camera/height", 480, kind=int, check=lambda v: 16 <= v <= 4096, why="in [16, 4096]")
-        camera_rate = self.param(
-            "camera/rate", 30.0, kind=float, check=lambda v: 0 < v <= PHYSICS_RATE, why="in (0, %g] Hz" % PHYSICS_RATE
-        )
-        default_sensor = RGBDSensorModel.realsense_d435(width, height)
+        camera = CameraSettings(self, max_rate=PHYSICS_RATE)
+        self.cameras_in_managers = self.param("camera/in_drone_managers", False, kind=bool)
         nonneg = dict(kind=float, check=lambda v: v >= 0.0, why=">= 0")
-        image_sigma = self.param("noise/image_sigma", 2.0, **nonneg)
-        depth_sigma0 = self.param("noise/depth_sigma0", default_sensor.depth_sigma0, **nonneg)
-        depth_sigma_k = self.param("noise/depth_sigma_k", default_sensor.depth_sigma_k, **nonneg)
-        missing = self.param(
-            "noise/missing_depth_fraction", 0.01, kind=float, check=lambda v: 0.0 <= v < 1.0, why="in [0, 1)"
-        )
         wind_sigma = self.param("wind/sigma", 0.0, **nonneg)
         wind_tau = self.param("wind/tau", 2.0, kind=float, check=lambda v: v > 0.0, why="> 0 s")
         collision = self.param("collision_distance", 1.0, kind=float, check=lambda v: v > 0.0, why="> 0 m")
@@ -177,20 +143,22 @@ class StubSim(Component):
             drone_fail_time=self.param("fault/drone_fail_time", 0.0, **nonneg),
         )
         self.autostart = self.param("autostart", False, kind=bool)
+        self.lockstep_cameras = (
+            CameraLockstep(uav_names, lockstep_topic, self.lockstep_timeout) if self.lockstep else None
+        )
         seed = self.param("seed", 0, kind=int)
 
-        cv2.setNumThreads(1)
-        self.sensor = RGBDSensorModel.realsense_d435(
-            width, height, depth_sigma0=depth_sigma0, depth_sigma_k=depth_sigma_k
-        )
-        self.renderer = RGBDRenderer(self.world, self.sensor, image_sigma, depth_sigma0, depth_sigma_k, missing, seed)
+        # the sensor model serves the markers' footprints; the renderer only when the cameras render here
+        self.sensor, self.renderer = camera.renderer(self.world, seed) if not self.cameras_in_managers else (None, None)
+        if self.sensor is None:
+            self.sensor = camera.sensor_model()
         self.sim = Simulation(
             self.world,
             uav_names,
             profile,
             constraints,
             PHYSICS_RATE,
-            camera_rate,
+            camera.rate,
             faults,
             wind_sigma,
             wind_tau,
@@ -198,8 +166,16 @@ class StubSim(Component):
             seed,
         )
         self.origin_frame = mrs_profile.profile(profile).world_frame
-        self.wires = {n: _DroneWire(n, mrs_profile.world_frame(n, profile), profile) for n in uav_names}
-        self.camera_info = self._camera_info_template()
+        self.wires = {
+            n: _DroneWire(
+                n,
+                mrs_profile.world_frame(n, profile),
+                profile,
+                sensor=None if self.cameras_in_managers else self.sensor,
+                simulator=self.name if self.cameras_in_managers else None,
+            )
+            for n in uav_names
+        }
 
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
         if self.publish_clock and not rospy.get_param("/use_sim_time", False):
@@ -208,16 +184,15 @@ class StubSim(Component):
             )
         self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
-        self.gt_pub = rospy.Publisher(self.private("ground_truth/uav_poses"), PoseArray, queue_size=5)
-        self.markers_pub = rospy.Publisher(self.private("markers"), MarkerArray, queue_size=1)
         self.tf_pub = tf2_ros.TransformBroadcaster()
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
-        self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self._publish_world()
-        self._services = []
-        self._subscribers = []
+        self.truth = SimTruth(self.private, self.sim, self.world, self.sensor, self.origin_frame, self.wires)
+        self.truth.publish_world(self._stamp(0.0))
+        self._services, self._subscribers = [], []
         for name in uav_names:
-            self._advertise(name)
+            services, subscriber = advertise_control(self, name)
+            self._services += services
+            self._subscribers.append(subscriber)
         self.wall_base = None  # set when the loop starts
         self._running = True
         self._thread = threading.Thread(target=self._loop, name="stub_sim_loop", daemon=True)
@@ -230,181 +205,46 @@ class StubSim(Component):
     def shutdown(self):
         self._running = False
 
-    # -- static outputs ------------------------------------------------------------------------------------------
-    def _camera_info_template(self):
-        s = self.sensor
-        info = CameraInfo()
-        info.width, info.height = s.width, s.height
-        info.distortion_model = "plumb_bob"
-        info.D = [0.0] * 5
-        info.K = [s.fx, 0.0, s.cx, 0.0, s.fy, s.cy, 0.0, 0.0, 1.0]
-        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-        info.P = [s.fx, 0.0, s.cx, 0.0, 0.0, s.fy, s.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
-        return info
-
-    def _publish_world(self):
-        """Latched ground truth of the objects (markers, poses, JSON) and the static camera mounts."""
-        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        stamp = self._stamp(0.0)
-        markers = MarkerArray()
-        poses = PoseWithCovarianceArrayStamped()
-        poses.header.frame_id = frame
-        poses.header.stamp = stamp
-        for i, obj in enumerate(self.world.objects):
-            m = Marker()
-            m.header.frame_id = frame
-            m.header.stamp = stamp
-            m.ns = obj.color_class() or "undetectable"
-            m.id = i
-            m.type = Marker.CYLINDER if obj.shape == "disc" else Marker.CUBE
-            m.action = Marker.ADD
-            m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in obj.position)
-            m.pose.orientation.z, m.pose.orientation.w = math.sin(0.5 * obj.yaw), math.cos(0.5 * obj.yaw)
-            m.scale.x = m.scale.y = obj.size
-            m.scale.z = obj.thickness
-            m.color.r, m.color.g, m.color.b = obj.color
-            m.color.a = 1.0
-            markers.markers.append(m)
-            p = PoseWithCovarianceIdentified()
-            p.id = i
-            p.pose.position.x, p.pose.position.y, p.pose.position.z = (float(v) for v in obj.top_center)
-            p.pose.orientation.w = 1.0
-            poses.poses.append(p)
-        self.objects_pub = rospy.Publisher(self.private("ground_truth/objects"), MarkerArray, queue_size=1, latch=True)
-        self.objects_pub.publish(markers)
-        self.object_poses_pub = rospy.Publisher(
-            self.private("ground_truth/object_poses"), PoseWithCovarianceArrayStamped, queue_size=1, latch=True
-        )
-        self.object_poses_pub.publish(poses)
-        description = self.world.to_dict()
-        description["uav_names"] = [d.name for d in self.sim.drones]
-        description["frame_id"] = frame
-        self.world_pub = rospy.Publisher(self.private("ground_truth/world"), String, queue_size=1, latch=True)
-        self.world_pub.publish(String(data=json.dumps(description)))
-        mounts = []
-        qx, qy, qz, qw = _quaternion(R_FCU_OPTICAL_DOWN)
-        for drone in self.sim.drones:
-            wire = self.wires[drone.name]
-            t = TransformStamped()
-            t.header.stamp = stamp
-            t.header.frame_id = wire.fcu_frame
-            t.child_frame_id = wire.optical_frame
-            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = CAMERA_OFFSET_FCU
-            t.transform.rotation.x, t.transform.rotation.y = qx, qy
-            t.transform.rotation.z, t.transform.rotation.w = qz, qw
-            mounts.append(t)
-        for drone in self.sim.drones[1:]:
-            t = TransformStamped()
-            t.header.stamp = stamp
-            t.header.frame_id = frame
-            t.child_frame_id = self.wires[drone.name].origin_frame
-            t.transform.rotation.w = 1.0
-            mounts.append(t)
-        self.static_tf.sendTransform(mounts)
-
-    # -- services ------------------------------------------------------------------------------------------------
-    def _advertise(self, name):
-        def answer(kind, result):
-            ok, msg = result
-            if not ok:
-                rospy.logwarn_throttle(1.0, "[%s] %s %s refused: %s" % (self.name, name, kind, msg))
-            return ok, msg
-
-        def reference_srv(req):
-            with self.lock:
-                ok, msg = answer(
-                    "reference",
-                    self.sim.reference(name, req.header.frame_id, _point(req.reference), req.reference.heading),
-                )
-            return ReferenceStampedSrvResponse(success=ok, message=msg)
-
-        def reference_topic(msg):
-            if not self.is_initialized:
-                return
-            with self.lock:
-                answer(
-                    "reference (topic)",
-                    self.sim.reference(name, msg.header.frame_id, _point(msg.reference), msg.reference.heading),
-                )
-
-        def goto_srv(req):
-            with self.lock:
-                ok, msg = answer("goto", self.sim.goto(name, list(req.goal)))
-            return Vec4Response(success=ok, message=msg)
-
-        def goto_relative_srv(req):
-            with self.lock:
-                ok, msg = answer("goto_relative", self.sim.goto_relative(name, list(req.goal)))
-            return Vec4Response(success=ok, message=msg)
-
-        def takeoff_srv(_req):
-            with self.lock:
-                ok, msg = answer("takeoff", self.sim.takeoff(name))
-            return TriggerResponse(success=ok, message=msg)
-
-        def hover_srv(_req):
-            with self.lock:
-                ok, msg = answer("hover", self.sim.hover(name))
-            return TriggerResponse(success=ok, message=msg)
-
-        def land_srv(_req):
-            with self.lock:
-                ok, msg = answer("land", self.sim.land(name))
-            return TriggerResponse(success=ok, message=msg)
-
-        base = "/" + name
-        self._services += [
-            rospy.Service(base + "/control_manager/reference", ReferenceStampedSrv, reference_srv),
-            rospy.Service(base + "/control_manager/goto", Vec4, goto_srv),
-            rospy.Service(base + "/control_manager/goto_relative", Vec4, goto_relative_srv),
-            rospy.Service(base + "/control_manager/hover", Trigger, hover_srv),
-            rospy.Service(base + "/uav_manager/takeoff", Trigger, takeoff_srv),
-            rospy.Service(base + "/uav_manager/land", Trigger, land_srv),
-        ]
-        self._subscribers.append(
-            rospy.Subscriber(
-                base + "/control_manager/reference",
-                ReferenceStamped,
-                self.guarded(reference_topic, "the callback of %s/control_manager/reference" % base),
-                queue_size=10,
-            )
-        )
-
     # -- the loop ------------------------------------------------------------------------------------------------
     def _stamp(self, sim_time):
         return rospy.Time.from_sec(self.stamp_base + sim_time)
 
     def _loop(self):
-        """Fixed physics steps paced by the wall clock at the real-time factor; cameras when due."""
+        """Fixed physics steps paced by the wall clock at the real-time factor (or free-running); cameras when due."""
         self.wall_base = time.monotonic()
         sim_base = 0.0
         rtf_wall, rtf_sim = self.wall_base, 0.0
         dt = self.sim.dt
+        free = self.rtf == 0.0
         while self._running and not rospy.is_shutdown():
             now = time.monotonic()
-            target = sim_base + (now - self.wall_base) * self.rtf
+            target = self.sim.time + dt * MAX_STEPS_PER_PASS if free else sim_base + (now - self.wall_base) * self.rtf
             steps = 0
             while self.sim.time + dt <= target + 1e-9 and steps < MAX_STEPS_PER_PASS:
                 self._physics_step()
                 # every frame is rendered at its own simulated time: when the machine is slow, the clock slows
                 # down (and says so), the cameras keep their rate in simulated time
                 for drone in self._due_cameras():
+                    if self.lockstep_cameras is not None:
+                        self.lockstep_cameras.wait(drone.name)
                     self._publish_camera(drone)
                 steps += 1
-            if steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
+            if not free and steps == MAX_STEPS_PER_PASS and self.sim.time + dt <= target:
                 # cannot keep up: drop the backlog instead of bursting
                 self.wall_base, sim_base = time.monotonic(), self.sim.time
             now = time.monotonic()
             if now - rtf_wall >= RTF_WINDOW:
                 achieved = (self.sim.time - rtf_sim) / (now - rtf_wall)
                 self.rtf_pub.publish(Float64(data=achieved))
-                if achieved < 0.9 * self.rtf and rtf_sim > 0.0:  # the first window holds the start-up
+                if not free and achieved < 0.9 * self.rtf and rtf_sim > 0.0:  # the first window holds the start-up
                     rospy.logwarn_throttle(
                         10.0,
                         "[%s] cannot keep up: real-time factor %.2f of %.2f requested"
                         % (self.name, achieved, self.rtf),
                     )
                 rtf_wall, rtf_sim = now, self.sim.time
+            if free:
+                continue
             wait = (self.sim.time + dt - sim_base) / self.rtf - (time.monotonic() - self.wall_base)
             if wait > 0:
                 time.sleep(wait)
@@ -429,9 +269,27 @@ class StubSim(Component):
                 for d in self.sim.drones
             ]
         stamp = self._stamp(sim_time)
+        self._publish_clock(stamp)
+        self._publish_tf(stamp, self._publish_odometry(stamp, states))
+        if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
+            self.truth.publish_poses(stamp, states)
+        markers_due = self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0
+        if markers_due and self.truth.markers_pub.get_num_connections() > 0:
+            self.truth.publish_markers(stamp, self.lock)
+        for a, b, dist in collisions:
+            rospy.logwarn(
+                "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
+                % (self.name, a, b, dist, self.sim.collision_distance)
+            )
+            self.collision_pub.publish(String(data=json.dumps({"time": sim_time, "uavs": [a, b], "distance": dist})))
+
+    def _publish_clock(self, stamp):
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
-        transforms = []
+
+    def _publish_odometry(self, stamp, states):
+        """Every live drone's odometry (its estimator's output: here the true state); returns its poses."""
+        poses = []
         slow = self.sim.steps % int(round(PHYSICS_RATE / SLOW_ODOM_RATE)) == 0
         for drone, pos, rot, vel, yaw_rate, failed in states:
             if failed:
@@ -443,96 +301,51 @@ class StubSim(Component):
             odom.child_frame_id = wire.fcu_frame
             p = odom.pose.pose
             p.position.x, p.position.y, p.position.z = pos
-            q = _quaternion(rot)
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = q
+            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = quaternion(rot)
             body_vel = rot.T @ vel
             odom.twist.twist.linear.x, odom.twist.twist.linear.y, odom.twist.twist.linear.z = body_vel
             odom.twist.twist.angular.z = yaw_rate
             wire.odom_pub.publish(odom)
             if slow and wire.slow_odom_pub is not None:
                 wire.slow_odom_pub.publish(odom)
+            poses.append((wire, p))
+        return poses
+
+    def _publish_tf(self, stamp, poses):
+        transforms = []
+        for wire, pose in poses:
             t = TransformStamped()
             t.header.stamp = stamp
             t.header.frame_id = wire.origin_frame
             t.child_frame_id = wire.fcu_frame
-            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = pos
-            t.transform.rotation = p.orientation
+            t.transform.translation.x = pose.position.x
+            t.transform.translation.y = pose.position.y
+            t.transform.translation.z = pose.position.z
+            t.transform.rotation = pose.orientation
             transforms.append(t)
         if transforms:
             self.tf_pub.sendTransform(transforms)
-        if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
-            self._publish_ground_truth(stamp, states)
-        if self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0 and self.markers_pub.get_num_connections() > 0:
-            self._publish_markers(stamp)
-        for a, b, dist in collisions:
-            rospy.logwarn(
-                "[%s] collision: %s and %s are %.2f m apart (threshold %.2f m)"
-                % (self.name, a, b, dist, self.sim.collision_distance)
-            )
-            self.collision_pub.publish(String(data=json.dumps({"time": sim_time, "uavs": [a, b], "distance": dist})))
-
-    def _publish_ground_truth(self, stamp, states):
-        msg = PoseArray()
-        msg.header.stamp = stamp
-        msg.header.frame_id = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        for _drone, pos, rot, _vel, _rate, _failed in states:
-            pose = Pose()
-            pose.position.x, pose.position.y, pose.position.z = pos
-            q = _quaternion(rot)
-            pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
-            msg.poses.append(pose)
-        self.gt_pub.publish(msg)
-
-    def _publish_markers(self, stamp):
-        """Every drone's body (grey once failed), name and camera footprint (while its camera runs)."""
-        with self.lock:
-            drones = [
-                (d.name, d.body.true_position(), d.body.true_rotation(), d.camera_pose(), d.failed, d.camera_running)
-                for d in self.sim.drones
-            ]
-        frame = "%s/%s" % (self.sim.drones[0].name, self.origin_frame)
-        fleet = [d.name for d in self.sim.drones]
-        out = MarkerArray()
-        for name, pos, rot, camera, failed, camera_running in drones:
-            index = mk.drone_index(name, fleet)
-            color = (0.4, 0.4, 0.4, 1.0) if failed else mk.drone_color(name, fleet)
-            body = mk.at(mk.make_marker(frame, stamp, "bodies", index, Marker.CUBE, color, BODY_SIZE), pos)
-            q = _quaternion(rot)
-            body.pose.orientation.x, body.pose.orientation.y, body.pose.orientation.z, body.pose.orientation.w = q
-            label = mk.make_marker(
-                frame, stamp, "names", index, Marker.TEXT_VIEW_FACING, (1.0, 1.0, 1.0, 1.0), (0, 0, 0.5)
-            )
-            label.text = name
-            out.markers += [body, mk.at(label, (pos[0], pos[1], pos[2] + 0.6))]
-            corners = ground_footprint(camera, self.sensor) if camera_running else None
-            if corners is not None:
-                corners[:, 2] += FOOTPRINT_LIFT
-                line = mk.make_marker(frame, stamp, "footprints", index, Marker.LINE_STRIP, color, (0.06, 0, 0))
-                out.markers.append(mk.through(line, list(corners) + [corners[0]]))
-        self.markers_pub.publish(out)
 
     def _publish_camera(self, drone):
+        """Render the frame here, or send its true pose to the camera in the drone's manager (sim_camera)."""
         with self.lock:
             pose = drone.camera_pose()
             sim_time = self.sim.time
-        rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
         stamp = self._stamp(sim_time)
         wire = self.wires[drone.name]
-        h, w = depth.shape
-        image = Image(height=h, width=w, encoding="rgb8", is_bigendian=0, step=3 * w, data=rgb.tobytes())
-        image.header.stamp = stamp
-        image.header.frame_id = wire.optical_frame
-        depth_msg = Image(
-            height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w, data=depth.astype("<u2").tobytes()
-        )
-        depth_msg.header = image.header
-        info = self.camera_info
-        info.header = image.header
-        wire.image_pub.publish(image)
-        wire.depth_pub.publish(depth_msg)
-        wire.info_pub.publish(info)
-
-
-def _point(reference):
-    p = reference.position
-    return [p.x, p.y, p.z]
+        if wire.camera is not None and not wire.camera.images_wanted():
+            wire.camera.publish_info(Header(stamp=stamp, frame_id=wire.optical_frame))
+            return
+        if wire.camera is not None:
+            rgb, depth = self.renderer.render(pose, camera_faces=drone.camera_faces)
+            wire.camera.publish(rgb, depth, stamp)
+        else:
+            msg = PoseStamped()
+            msg.header.stamp = stamp
+            msg.header.frame_id = wire.origin_frame
+            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose.position)
+            q = msg.pose.orientation
+            q.x, q.y, q.z, q.w = quaternion(pose.rotation)
+            wire.camera_pose_pub.publish(msg)
+        if self.lockstep_cameras is not None:
+            self.lockstep_cameras.frame_sent(drone.name, stamp.to_sec())

@@ -54,8 +54,9 @@ def test_fused_centroid_covariance_is_mean_of_information_fusion():
     for obj in OBJECTS:
         total = np.eye(3) / 4.0
         for cam in cams:
-            p_opt = model.rotation.T @ (obj - np.array([cam[0], cam[1], 5.0]))
-            cov = SENSOR.point_covariance_world(p_opt, model.rotation)
+            rot = rotation_world_optical(0.0)
+            p_opt = rot.T @ (obj - np.array([cam[0], cam[1], 5.0]))
+            cov = SENSOR.point_covariance_world(p_opt, rot)
             if cov is not None:
                 total += np.linalg.inv(cov)
         expected += np.linalg.inv(total)
@@ -67,8 +68,8 @@ def test_fused_centroid_covariance_is_mean_of_information_fusion():
 @pytest.mark.parametrize("measure", ["trace", "logdet"])
 @pytest.mark.parametrize("heading", [0.0, 0.4])
 def test_gradient_matches_finite_differences(measure, heading):
-    model = ObservationModel(SENSOR, 5.0, heading=heading, measure=measure)
-    term = model.term(OBJECTS, [(4.0, 0.0), (-2.0, 1.0)])
+    model = ObservationModel(SENSOR, 5.0, measure=measure)
+    term = model.term(OBJECTS, [(4.0, 0.0), (-2.0, 1.0)], heading, [heading, -1.1])
     # inside, near the image border (soft footprint active) and outside
     for w in ([0.5, 0.2], [3.0, 2.0], [-1.5, 0.9], [1.0, 3.6], [4.0, -2.5]):
         w = np.array(w)

@@ -128,6 +128,14 @@ class FormationController:
             self._heading = math.atan2(d[1], d[0])
         return self._heading
 
+    def neighbour_heading(self, position, center):
+        """The heading a neighbour's reference carries by the same rule (claims do not carry it): towards `center`
+        in face_centroid mode; within 0.1 m of the centre, where its own last heading is unknown, the fixed one."""
+        if self.heading_mode == "fixed" or center is None:
+            return self.fixed_heading
+        d = np.asarray(center, dtype=float)[:2] - position
+        return math.atan2(d[1], d[0]) if float(np.linalg.norm(d)) > 0.1 else self.fixed_heading
+
     # -- the tick ---------------------------------------------------------------------------------------------
     def tick(self, own, neighbours, goal, detections, dt, objects=(), obstacles=None):
         """One control tick.
@@ -166,7 +174,13 @@ class FormationController:
                     objs = np.asarray(objects, dtype=float).reshape(-1, 3)
                     if objs.shape[0] == 0:
                         objs = goal.centroid.reshape(1, 3)
-                    observation = self.observation_model.term(objs, [n.position for n in neighbours])
+                    # every camera faces where its drone's reference points it (heading_mode)
+                    observation = self.observation_model.term(
+                        objs,
+                        [n.position for n in neighbours],
+                        self._heading_towards(own_xy, center),
+                        [self.neighbour_heading(n.position, center) for n in neighbours],
+                    )
         else:
             self._hold_point = None
             self.search_phase = self.search_circle.agree(

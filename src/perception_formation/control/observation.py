@@ -11,6 +11,10 @@ With `softness_px` > 0 the footprint indicator s_ij is a product of logistic fun
 (soft image borders, differentiable); with 0 it is the sensor model's hard footprint (for evaluation). Since the
 camera height is fixed, depth does not depend on (x, y) and the pixel coordinates are affine in (x, y), which makes
 the analytic gradient short: dC/du = R (dJ/du N J^T + J N dJ/du^T) R^T, d(C^-1) = -C^-1 dC C^-1.
+
+Each camera has its own heading (the one its drone's reference carries: the fixed heading, or towards the
+formation centre in `face_centroid` mode). The image is wider than high, so the heading decides which objects a
+camera sees; the model therefore takes a heading per camera and has none of its own.
 """
 
 import math
@@ -41,7 +45,7 @@ def _logistic(x):
 class ObservationModel:
     """Predicts the fused centroid covariance for given camera positions; builds the bound cost term."""
 
-    def __init__(self, sensor, height, heading=0.0, measure="logdet", prior_sigma=1.0, softness_px=20.0):
+    def __init__(self, sensor, height, measure="logdet", prior_sigma=1.0, softness_px=20.0):
         if measure not in MEASURES:
             raise ValueError("measure must be one of %s, got %r" % (MEASURES, measure))
         if not (math.isfinite(height) and height > 0):
@@ -52,18 +56,17 @@ class ObservationModel:
             raise ValueError("softness_px must be finite and >= 0, got %r" % (softness_px,))
         self.sensor = sensor
         self.height = float(height)
-        self.rotation = rotation_world_optical(float(heading))
         self.measure = measure
         self.prior_information = np.eye(3) / prior_sigma**2
         self.softness_px = float(softness_px)
 
     # -- one camera, one object -----------------------------------------------------------------------------
-    def information(self, camera_xy, obj, with_gradient=False):
-        """Information matrix (3x3, weighted by the footprint) of `obj` from a camera at camera_xy.
+    def information(self, camera_xy, obj, heading=0.0, with_gradient=False):
+        """Information matrix (3x3, weighted by the footprint) of `obj` from a camera at camera_xy facing `heading`.
 
         With `with_gradient`, also the two derivatives d(information)/dx, d(information)/dy (soft footprint only).
         """
-        sensor, rot = self.sensor, self.rotation
+        sensor, rot = self.sensor, rotation_world_optical(float(heading))
         cam = np.array([camera_xy[0], camera_xy[1], self.height])
         p_opt = rot.T @ (np.asarray(obj, dtype=float) - cam)
         depth = float(p_opt[2])
@@ -110,15 +113,17 @@ class ObservationModel:
         return weight * info, grads
 
     # -- the formation --------------------------------------------------------------------------------------
-    def fused_centroid_covariance(self, camera_positions, objects):
-        """Sigma (3x3) of the centroid of `objects` (M x 3) seen by cameras at `camera_positions` (K x 2)."""
+    def fused_centroid_covariance(self, camera_positions, objects, headings=0.0):
+        """Sigma (3x3) of the centroid of `objects` (M x 3) seen by cameras at `camera_positions` (K x 2) facing
+        `headings` (one per camera, or one for all)."""
         objs = np.asarray(objects, dtype=float).reshape(-1, 3)
         cams = np.asarray(camera_positions, dtype=float).reshape(-1, 2)
+        heads = _per_camera(headings, len(cams))
         sigma = np.zeros((3, 3))
         for obj in objs:
             total = self.prior_information.copy()
-            for cam in cams:
-                total += self.information(cam, obj)
+            for cam, heading in zip(cams, heads):
+                total += self.information(cam, obj, heading)
             sigma += np.linalg.inv(total)
         return sigma / max(1, len(objs)) ** 2
 
@@ -128,31 +133,45 @@ class ObservationModel:
             return float(np.trace(sigma))
         return float(np.linalg.slogdet(sigma)[1])
 
-    def term(self, objects, neighbour_positions):
-        """The cost term for this drone's position, with the neighbours' cameras and the objects fixed."""
-        return ObservationTerm(self, objects, neighbour_positions)
+    def term(self, objects, neighbour_positions, own_heading=0.0, neighbour_headings=0.0):
+        """The cost term for this drone's position (its camera facing `own_heading`), with the neighbours' cameras
+        (at `neighbour_positions`, facing `neighbour_headings`: one per neighbour or one for all) and the objects
+        fixed."""
+        return ObservationTerm(self, objects, neighbour_positions, own_heading, neighbour_headings)
+
+
+def _per_camera(headings, count):
+    """One heading per camera from a sequence of `count` headings or a single one."""
+    heads = np.asarray(headings, dtype=float).reshape(-1)
+    if heads.size == 1:
+        return np.full(count, float(heads[0]))
+    if heads.size != count:
+        raise ValueError("%d headings for %d cameras" % (heads.size, count))
+    return heads
 
 
 class ObservationTerm:
     """value_and_gradient(w): score of the predicted fused centroid covariance with this drone's camera at w."""
 
-    def __init__(self, model, objects, neighbour_positions):
+    def __init__(self, model, objects, neighbour_positions, own_heading=0.0, neighbour_headings=0.0):
         self.model = model
+        self.own_heading = float(own_heading)
         self.objects = np.asarray(objects, dtype=float).reshape(-1, 3)
         cams = np.asarray(neighbour_positions, dtype=float).reshape(-1, 2)
+        heads = _per_camera(neighbour_headings, len(cams))
         # The neighbours' information does not depend on w: sum it once per tick.
         self.base_information = []
         for obj in self.objects:
             total = model.prior_information.copy()
-            for cam in cams:
-                total += model.information(cam, obj)
+            for cam, heading in zip(cams, heads):
+                total += model.information(cam, obj, heading)
             self.base_information.append(total)
 
     def covariance(self, w):
         """Predicted fused centroid covariance with this drone at w."""
         sigma = np.zeros((3, 3))
         for obj, base in zip(self.objects, self.base_information):
-            sigma += np.linalg.inv(base + self.model.information(w, obj))
+            sigma += np.linalg.inv(base + self.model.information(w, obj, self.own_heading))
         return sigma / max(1, len(self.objects)) ** 2
 
     def value_and_gradient(self, w):
@@ -161,7 +180,7 @@ class ObservationTerm:
         sigma = np.zeros((3, 3))
         dsigma = [np.zeros((3, 3)), np.zeros((3, 3))]
         for obj, base in zip(self.objects, self.base_information):
-            info, dinfo = self.model.information(w, obj, with_gradient=True)
+            info, dinfo = self.model.information(w, obj, self.own_heading, with_gradient=True)
             p = np.linalg.inv(base + info)
             sigma += p
             for axis in range(2):

@@ -162,7 +162,6 @@ def _observation_model(v, full_name):
     return ObservationModel(
         sensor,
         v["formation_height"],
-        v["heading"],
         v["observation/measure"],
         v["observation/prior_sigma"],
         v["observation/softness_px"],

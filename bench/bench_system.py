@@ -15,7 +15,6 @@ Set PF_BENCH_SYSTEM_SIM_S to change the simulated seconds; PY_SPY to the py-spy 
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,13 +25,20 @@ LOADED = False
 SIM_SECONDS = float(os.environ.get("PF_BENCH_SYSTEM_SIM_S", "20"))
 TEAMS = (3, 5, 10)
 ROS_PY = "/usr/bin/python3"
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tools"))
+import tools_venv  # noqa: E402  (tools/ is not a package)
 
 
 def find_py_spy():
-    for candidate in (os.environ.get("PY_SPY"), shutil.which("py-spy"), os.path.expanduser("~/.local/bin/py-spy")):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    return None
+    """$PY_SPY, else the pinned py-spy of the tools venv (installed on first use); None if it cannot be had."""
+    candidate = os.environ.get("PY_SPY")
+    if candidate:
+        return candidate if os.access(candidate, os.X_OK) else None
+    try:
+        return tools_venv.executable("py-spy")
+    except (OSError, subprocess.CalledProcessError) as err:
+        print("   (py-spy could not be installed: %s)" % err, file=sys.stderr)
+        return None
 
 
 def system_run(n, profile_dir=None, py_spy=None):

@@ -17,18 +17,10 @@ import subprocess
 import sys
 import time
 
-import dependency_scan
+import tools_venv
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WS = os.environ.get("PF_WS", os.path.join(REPO, ".catkin_ws"))
-
-
-def pypi_pin(name):
-    """name==version of a PyPI tool, from the manifest tools/dependencies.tsv (its scope "pypi" rows)."""
-    for row in dependency_scan.read_manifest():
-        if row["scope"] == "pypi" and row["name"] == name:
-            return row["debian12"]
-    raise KeyError("tools/dependencies.tsv has no pypi row %s" % name)
 
 
 def ros_env():
@@ -182,12 +174,7 @@ def main():
             results.append(pytest_stage("unit, python 3.8 + Ubuntu 20.04's numpy/OpenCV/scipy/mpl", code, out))
 
     if "lint" in stages:
-        ruff = os.path.join(WS, "tools-venv", "bin", "ruff")
-        pin = pypi_pin("ruff")
-        if not os.path.exists(ruff) or run([ruff, "--version"])[1].split()[-1:] != pin.split("==")[1:]:
-            run([sys.executable, "-m", "venv", os.path.join(WS, "tools-venv")])
-            pip = os.path.join(WS, "tools-venv", "bin", "pip")
-            run([pip, "install", "-q", "--disable-pip-version-check", pin])
+        ruff = tools_venv.executable("ruff")
         code_check, _ = run([ruff, "check", "."])
         code_format, _ = run([ruff, "format", "--check", "."])
         passed = int(code_check == 0) + int(code_format == 0)

@@ -24,11 +24,10 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import PoseArray
+from scripted_team import goal_message, motion_on, set_mode, take_off, wait_while
 from std_msgs.msg import String
-from std_srvs.srv import Trigger
 
 from perception_formation.msg import FormationClaim, FormationGoal, MotionState
-from perception_formation.srv import SetFlag, SetFlagRequest, SetMode, SetModeRequest
 
 UAVS = ["uav1", "uav2"]
 GOALS = {"uav1": (-8.0, 8.0), "uav2": (2.0, 8.0)}
@@ -106,49 +105,24 @@ class CrossingPathsTest(unittest.TestCase):
 
     def _publish_goals(self):
         for uav, pub in self.goal_pubs.items():
-            goal = FormationGoal()
-            goal.header.stamp = rospy.Time.now()
-            goal.header.frame_id = "%s/gps_origin" % uav
-            goal.valid = True
-            goal.centroid.x, goal.centroid.y = GOALS[uav]
-            goal.formation_radius = FORMATION_RADIUS
-            goal.num_objects = 4
-            pub.publish(goal)
+            pub.publish(goal_message(uav, GOALS[uav], FORMATION_RADIUS))
 
     def _wait(self, predicate, timeout, what):
-        deadline = time.time() + timeout
-        while time.time() < deadline and not rospy.is_shutdown():
-            self._publish_goals()
-            with self.lock:
-                if predicate():
-                    return
-            time.sleep(0.2)
-        with self.lock:
-            self.fail("timed out after %.0f s waiting for %s; positions %s" % (timeout, what, self.positions))
+        wait_while(self, self._publish_goals, predicate, timeout, what, lambda: "positions %s" % self.positions)
 
     def _goal_error(self, uav):
         p, g = self.positions[uav], GOALS[uav]
         return math.hypot(p[0] - g[0], p[1] - g[1])
 
     def test_crossing_paths_keep_the_safety_distance_and_both_arrive(self):
-        for uav in UAVS:
-            rospy.wait_for_service("/%s/uav_manager/takeoff" % uav, 30.0)
-            rospy.wait_for_service("/%s/motion_optimizer/set_flag" % uav, 30.0)
-        for uav in UAVS:
-            self.assertTrue(rospy.ServiceProxy("/%s/uav_manager/takeoff" % uav, Trigger)().success)
+        take_off(self, UAVS)
         self._wait(
             lambda: len(self.positions) == 2 and all(p[2] > 2.0 for p in self.positions.values()), 30, "take-off"
         )
         for uav in UAVS:
-            state = rospy.ServiceProxy("/%s/motion_optimizer/set_mode" % uav, SetMode)(
-                SetModeRequest(mode=SetModeRequest.MODE_FORM_FORMATION)
-            )
-            self.assertTrue(state.success)
+            set_mode(self, uav, MotionState.MODE_FORM_FORMATION)
         for uav in UAVS:
-            flag = rospy.ServiceProxy("/%s/motion_optimizer/set_flag" % uav, SetFlag)(
-                SetFlagRequest(flag=SetFlagRequest.FLAG_MOTION, value=True)
-            )
-            self.assertTrue(flag.success and flag.state.motion_enabled)
+            motion_on(self, uav)
         started = time.time()
         self._wait(
             lambda: all(self._goal_error(u) < FORMATION_RADIUS + GOAL_TOLERANCE for u in UAVS),

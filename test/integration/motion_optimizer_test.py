@@ -6,18 +6,17 @@ distance. Also checks the command services answer with the resulting state."""
 import itertools
 import math
 import threading
-import time
 import unittest
 
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
+from scripted_team import goal_message, motion_on, set_mode, take_off, wait_while
 from std_srvs.srv import Trigger
 
 from perception_formation.msg import FormationClaim, FormationGoal, MotionState
 from perception_formation.nodelets.base import ParamError
 from perception_formation.nodelets.motion_optimizer import MotionOptimizer
-from perception_formation.srv import SetFlag, SetFlagRequest, SetMode, SetModeRequest
 
 UAVS = ["uav1", "uav2", "uav3"]
 CENTROID = (0.0, 6.0)
@@ -63,50 +62,24 @@ class MotionOptimizerTest(unittest.TestCase):
 
     def _publish_goals(self):
         for uav, pub in self.goal_pubs.items():
-            goal = FormationGoal()
-            goal.header.stamp = rospy.Time.now()
-            goal.header.frame_id = "%s/gps_origin" % uav
-            goal.valid = True
-            goal.centroid.x, goal.centroid.y = CENTROID
-            goal.formation_radius = RADIUS
-            goal.num_objects = 4
-            pub.publish(goal)
+            pub.publish(goal_message(uav, CENTROID, RADIUS))
 
     def _wait(self, predicate, timeout, what):
-        deadline = time.time() + timeout
-        while time.time() < deadline and not rospy.is_shutdown():
-            self._publish_goals()
-            with self.lock:
-                if predicate():
-                    return
-            time.sleep(0.2)
-        with self.lock:
-            self.fail("timed out waiting for %s; positions %s" % (what, self.positions))
+        wait_while(self, self._publish_goals, predicate, timeout, what, lambda: "positions %s" % self.positions)
 
     def test_three_drones_form_a_regular_triangle(self):
-        for uav in UAVS:
-            rospy.wait_for_service("/%s/uav_manager/takeoff" % uav, 30.0)
-            rospy.wait_for_service("/%s/motion_optimizer/set_mode" % uav, 30.0)
-        for uav in UAVS:
-            self.assertTrue(rospy.ServiceProxy("/%s/uav_manager/takeoff" % uav, Trigger)().success)
+        take_off(self, UAVS)
         self._wait(
             lambda: len(self.positions) == 3 and all(p[2] > 1.5 for p in self.positions.values()), 30.0, "take-off"
         )
         for uav in UAVS:
-            state = rospy.ServiceProxy("/%s/motion_optimizer/set_mode" % uav, SetMode)(
-                SetModeRequest(mode=SetModeRequest.MODE_FORM_FORMATION)
-            )
-            self.assertTrue(state.success)
-            self.assertEqual(state.state.mode, MotionState.MODE_FORM_FORMATION)
+            set_mode(self, uav, MotionState.MODE_FORM_FORMATION)
             # the Trigger toggles keep their meaning and report the resulting state
             toggled = rospy.ServiceProxy("/%s/trigger_ignore" % uav, Trigger)()
             self.assertIn("ignore=off", toggled.message)
             toggled = rospy.ServiceProxy("/%s/trigger_ignore" % uav, Trigger)()
             self.assertIn("ignore=on", toggled.message)
-            flag = rospy.ServiceProxy("/%s/motion_optimizer/set_flag" % uav, SetFlag)(
-                SetFlagRequest(flag=SetFlagRequest.FLAG_MOTION, value=True)
-            )
-            self.assertTrue(flag.success and flag.state.motion_enabled)
+            motion_on(self, uav)
 
         def converged():
             if len(self.positions) < 3:

@@ -43,18 +43,30 @@ def neighbour_bumps(w, neighbours, weight=25.0, width=4.0):
     return float(np.sum(e)), -2.0 / width * (e @ d)
 
 
+#: the original's weights and widths (goal_width, obstacle_width [m^2]); the observation term is off by default
+DEFAULT_WEIGHTS = {
+    "smoothness": 8.0,
+    "attraction": 1.0,
+    "goal_depth": 5.0,
+    "goal_width": 25.0,
+    "obstacle_weight": 25.0,
+    "obstacle_width": 4.0,
+    "observation": 0.0,
+}
+
+
 class CostWeights:
-    """Weights and widths of the terms (the original's values by default)."""
+    """Weights and widths of the terms (DEFAULT_WEIGHTS unless given)."""
 
     def __init__(
         self,
-        smoothness=8.0,
-        attraction=1.0,
-        goal_depth=5.0,
-        goal_width=25.0,
-        obstacle_weight=25.0,
-        obstacle_width=4.0,
-        observation=0.0,
+        smoothness=DEFAULT_WEIGHTS["smoothness"],
+        attraction=DEFAULT_WEIGHTS["attraction"],
+        goal_depth=DEFAULT_WEIGHTS["goal_depth"],
+        goal_width=DEFAULT_WEIGHTS["goal_width"],
+        obstacle_weight=DEFAULT_WEIGHTS["obstacle_weight"],
+        obstacle_width=DEFAULT_WEIGHTS["obstacle_width"],
+        observation=DEFAULT_WEIGHTS["observation"],
     ):
         values = dict(
             smoothness=smoothness,

@@ -13,8 +13,8 @@ Without fresh odometry nothing is sent and the state's hold_reason says why. Com
 resulting state.
 Parameters: the table in motion_optimizer_params.
 
-`motion_optimizer/cost` is a std_msgs/Float64MultiArray: data = [total, smoothness, attraction, goal_dip,
-neighbours, observation], the labels in layout.dim[0].label (comma separated), for plotting.
+Its claim, state and cost messages: motion_messages; the others' claims: neighbour_claims; failure counting and
+the hover fail-safe: motion_failsafe.
 `motion_optimizer/markers` (published each control tick only while subscribed): markers.formation_markers.
 
 Fail-safe (issue 18): every input is checked against the bounds of parameter `input_bounds` (positions within the
@@ -25,47 +25,32 @@ and sends nothing, so the control manager holds the last safe reference; after `
 consecutive failures motion is switched off and `control_manager/hover` is called (failsafe_hovers).
 """
 
-import threading
-
 import numpy as np
 import rospy
-from geometry_msgs.msg import Point
 from mrs_msgs.msg import ReferenceStamped
 from mrs_msgs.srv import ReferenceStampedSrvRequest
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
-from std_srvs.srv import Trigger
+from std_msgs.msg import Float64MultiArray, Header
 from visualization_msgs.msg import MarkerArray
 
 from perception_formation import mrs_profile
-from perception_formation.control.cost import TERM_NAMES
 from perception_formation.control.formation import FormationInputError
-from perception_formation.control.formation_controller import FormationTarget, Neighbour
-from perception_formation.control.neighbour_obstacles import NeighbourObstacle
+from perception_formation.control.formation_controller import FormationTarget
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, FormationGoal, MotionState
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.nodelets.motion_commands import MotionCommands
+from perception_formation.nodelets.motion_failsafe import MotionFailsafe
+from perception_formation.nodelets.motion_messages import claim_message, cost_message, state_message, with_reference
 from perception_formation.nodelets.motion_optimizer_params import PARAMS, build_controller
+from perception_formation.nodelets.neighbour_claims import NeighbourClaims
 from perception_formation.nodelets.reference_sender import ReferenceSender
 
 _WARN = 5.0
-_NAN = float("nan")
 
 
-def _point(xyz):
-    return Point(*(float(v) for v in xyz)) if xyz is not None else Point(_NAN, _NAN, _NAN)
-
-
-def _with_reference(msg, position, heading):
-    """`msg` (ReferenceStamped or its service request) carrying the reference."""
-    msg.reference.position = _point(position)
-    msg.reference.heading = heading
-    return msg
-
-
-class MotionOptimizer(MotionCommands, Component):
+class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
     """Per-drone formation controller: claims, state, cost and the reference to the MRS control manager."""
 
     default_name = "motion_optimizer"
@@ -80,13 +65,13 @@ class MotionOptimizer(MotionCommands, Component):
         self.state_rate = values["rate/state"]
         self.reference_output = values["reference_output"]
         self.reference_timeout = values["reference_timeout"]
-        self.claim_timeout = values["claim_timeout"]
         self.goal_timeout = values["goal_timeout"]
         self.odometry_timeout = values["odometry_timeout"]
         self.detections_timeout = values["detections_timeout"]
-        self.max_tick_failures = values["failsafe/max_tick_failures"]
         self.controller = build_controller(values, self.uav_name, self.uav_names, self.private)
         self.bounds = self.load_input_bounds(self.controller.safety_filter.area)
+        self._init_failsafe(values["failsafe/max_tick_failures"], self.relative("control_manager/hover"))
+        self.claims = NeighbourClaims(self, self.bounds, len(self.uav_names), values["claim_timeout"])
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def initialize(self):
@@ -95,19 +80,12 @@ class MotionOptimizer(MotionCommands, Component):
         self.goal = None  # FormationTarget, receive time, stamp
         self.detections = None  # (K x 3), receive time
         self.objects = None  # (M x 3) confirmed objects of the own SensFuse's fused map, receive time
-        self.claims = {}  # name -> (FormationClaim, receive time)
         self.odometry_problem = ""  # why the last odometry message was dropped ('' = it was not)
         self.hold_reason = ""  # why this tick sends no reference ('' = it sends one, or motion is off)
         self.last_tick = None
         self.last_result = None
         self.last_reference = None
         self._published_key = None
-        self.tick_failures = 0  # control ticks that raised, in total and in a row
-        self.consecutive_tick_failures = 0
-        self.callback_failures = 0  # other callbacks and timers that raised
-        self.failsafe_hovers = 0  # times the failsafe switched motion off and asked for hover
-        self.last_error = ""
-        self.hover_service = self.relative("control_manager/hover")
 
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
@@ -142,9 +120,8 @@ class MotionOptimizer(MotionCommands, Component):
         self.subscribers += self.subscribe_to_others(
             "motion_optimizer/claim", FormationClaim, self._guarded(self._on_claim, "a claim callback")
         )
-        tick = self.guarded(self._on_control_timer, "the control tick", self._on_tick_failure, self._on_tick_success)
         self.timers = [
-            rospy.Timer(rospy.Duration(1.0 / self.control_rate), tick),
+            rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._guarded_tick(self._on_control_timer)),
             rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._guarded(self._on_state_timer, "the state timer")),
         ]
         self._advertise_commands()
@@ -229,48 +206,8 @@ class MotionOptimizer(MotionCommands, Component):
             self.objects = (points, rospy.get_time())
 
     def _on_claim(self, msg, name):
-        if not self.is_initialized:
-            return
-        topic = "/%s/motion_optimizer/claim" % name
-        if msg.uav_name and msg.uav_name != name:
-            self.drop(topic, "uav_name %r is not %s" % (msg.uav_name, name))
-            return
-        problem = inputs.problem_of_claim(self.bounds, msg, len(self.uav_names), rospy.get_time())
-        if problem is None and msg.has_reference:
-            r = msg.reference
-            problem = self.bounds.problem_of_position((r.x, r.y, r.z), "reference")
-        if problem is not None:
-            # The last good claim stays, ageing: its protected radius grows.
-            self.drop(topic, problem)
-            return
-        with self.lock:
-            self.claims[name] = (msg, rospy.get_time())
-
-    @staticmethod
-    def _claim_age(msg, received, now):
-        """Age [s] of a claim: since its stamp (a claim delayed on the way is as old as it is), at least since it
-        was received (a sender's clock ahead of ours does not make it younger)."""
-        return max(now - msg.header.stamp.to_sec(), now - received)
-
-    def _fresh_neighbours(self, now):
-        """The formation's neighbours: claims up to claim_timeout old."""
-        out = []
-        for name in sorted(self.claims):
-            msg, received = self.claims[name]
-            age = self._claim_age(msg, received, now)
-            if age <= self.claim_timeout:
-                out.append(Neighbour(name, (msg.position.x, msg.position.y), msg.slot_index, msg.search_phase, age))
-        return out
-
-    def _obstacles(self, now):
-        """The safety filter's neighbours: every claim, with its intent and age (the filter drops the lost ones)."""
-        out = []
-        for name in sorted(self.claims):
-            msg, received = self.claims[name]
-            ref = (msg.reference.x, msg.reference.y) if msg.has_reference else None
-            age = self._claim_age(msg, received, now)
-            out.append(NeighbourObstacle(name, (msg.position.x, msg.position.y), ref, age))
-        return out
+        if self.is_initialized:
+            self.claims.on_claim(msg, name)
 
     # -- the control tick ------------------------------------------------------------------------------------
     def _on_control_timer(self, _event):
@@ -302,7 +239,7 @@ class MotionOptimizer(MotionCommands, Component):
             )
             fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
             objects = self.objects[0] if fresh_objects else ()
-            neighbours, obstacles = self._fresh_neighbours(now), self._obstacles(now)
+            neighbours, obstacles = self.claims.neighbours(now), self.claims.obstacles(now)
             try:
                 result = self.controller.tick(own, neighbours, goal, dets, dt, objects, obstacles)
             except FormationInputError as err:  # input the bounds let through: nothing is sent, the last holds
@@ -345,75 +282,19 @@ class MotionOptimizer(MotionCommands, Component):
             self.hold_reason = reason
             self._publish_state()
 
-    # -- fail-safe -------------------------------------------------------------------------------------------------
-    def _guarded(self, callback, what):
-        """A guarded callback whose failures are counted in the state."""
-        return self.guarded(callback, what, self._on_callback_failure)
-
-    def _on_callback_failure(self, _err, text):
-        with self.lock:
-            self.callback_failures += 1
-            self.last_error = text
-
-    def _on_tick_success(self):
-        with self.lock:
-            self.consecutive_tick_failures = 0
-
-    def _on_tick_failure(self, _err, text):
-        """A control tick raised: it sent nothing, so the control manager holds the last reference. After
-        max_tick_failures in a row, motion off and control_manager/hover."""
-        with self.lock:
-            self.tick_failures += 1
-            self.consecutive_tick_failures += 1
-            self.last_error = text
-            modes = self.controller.modes
-            trip = self.consecutive_tick_failures >= self.max_tick_failures and modes.motion_enabled
-            if trip:
-                modes.set_flag("motion", False)
-                self.failsafe_hovers += 1
-        if trip:
-            rospy.logerr(
-                "[%s] %d control ticks failed in a row (last: %s): motion off, calling %s"
-                % (self.name, self.consecutive_tick_failures, text, self.hover_service)
-            )
-            worker = threading.Thread(
-                target=self._guarded(self._call_hover, "the hover call"), name="failsafe_hover", daemon=True
-            )
-            worker.start()
-        self._publish_state()
-
-    def _call_hover(self):
-        response = rospy.ServiceProxy(self.hover_service, Trigger)()
-        log = rospy.loginfo if response.success else rospy.logerr
-        log("[%s] %s answered %s: %s" % (self.name, self.hover_service, response.success, response.message))
-
     def _send_reference(self, position, heading, decision_stamp):
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
         # The record copy is stamped with the newest measurement behind the goal (0 without one), so that
         # receive time minus stamp is the end-to-end latency from the camera image to this reference.
         record = ReferenceStamped(header=Header(stamp=decision_stamp, frame_id=self.world_frame))
-        self.pub_reference_record.publish(_with_reference(record, position, heading))
+        self.pub_reference_record.publish(with_reference(record, position, heading))
         if self.pub_reference is not None:
-            self.pub_reference.publish(_with_reference(ReferenceStamped(header=header), position, heading))
+            self.pub_reference.publish(with_reference(ReferenceStamped(header=header), position, heading))
         else:
-            self.sender.submit(_with_reference(ReferenceStampedSrvRequest(header=header), position, heading))
+            self.sender.submit(with_reference(ReferenceStampedSrvRequest(header=header), position, heading))
 
     def _publish_claim(self, own, result):
-        msg = FormationClaim()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = self.world_frame
-        msg.uav_name = self.uav_name
-        msg.slot_index = result.slot_index
-        msg.num_slots = result.num_slots
-        msg.formation_radius = result.formation_radius
-        msg.search_phase = self.controller.search_phase
-        msg.position = _point(own)
-        slot = result.slot_position
-        msg.slot_position = _point(None if slot is None else (slot[0], slot[1], self.controller.formation_height))
-        msg.has_reference = self.last_reference is not None
-        if msg.has_reference:
-            msg.reference = _point(self.last_reference)
-        self.pub_claim.publish(msg)
+        self.pub_claim.publish(claim_message(self, own, result))
 
     def _markers(self, own, result):
         height = self.controller.formation_height
@@ -430,48 +311,11 @@ class MotionOptimizer(MotionCommands, Component):
         )
 
     def _publish_cost(self, result):
-        msg = Float64MultiArray()
-        labels = ["total"] + list(TERM_NAMES)
-        msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(labels), stride=len(labels))]
-        msg.data = [result.cost] + list(result.term_values)
-        self.pub_cost.publish(msg)
+        self.pub_cost.publish(cost_message(result))
 
     # -- state -----------------------------------------------------------------------------------------------
     def _state_message(self):
-        modes = self.controller.modes
-        msg = MotionState()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = self.world_frame
-        msg.uav_name = self.uav_name
-        msg.mode = modes.mode
-        msg.motion_enabled = modes.motion_enabled
-        msg.ignore_detections = modes.ignore_detections
-        msg.recording_centroid = modes.recording
-        msg.automatic_search = modes.automatic
-        msg.search_center = Point(modes.search_center[0], modes.search_center[1], 0.0)
-        msg.search_radius = modes.search_radius
-        res = self.last_result
-        msg.slot_index = res.slot_index if res is not None else -1
-        goal = (
-            None
-            if res is None or res.goal_point is None
-            else (res.goal_point[0], res.goal_point[1], self.controller.formation_height)
-        )
-        msg.goal = _point(goal)
-        msg.last_reference = _point(self.last_reference)
-        msg.last_reference_accepted = (
-            self.sender.accepted if self.sender is not None else self.last_reference is not None
-        )
-        msg.cost = res.cost if res is not None else _NAN
-        msg.cost_term_names = list(res.term_names) if res is not None else list(TERM_NAMES)
-        msg.cost_terms = list(res.term_values) if res is not None else [0.0] * len(TERM_NAMES)
-        msg.tick_failures = self.tick_failures
-        msg.consecutive_tick_failures = self.consecutive_tick_failures
-        msg.callback_failures = self.callback_failures
-        msg.failsafe_hovers = self.failsafe_hovers
-        msg.last_error = self.last_error
-        msg.hold_reason = self.hold_reason
-        return msg
+        return state_message(self)
 
     def _publish_state(self):
         with self.lock:

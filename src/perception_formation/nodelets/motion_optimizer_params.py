@@ -4,7 +4,7 @@ the table from the parameter server), so the table and every check in it are uni
 import math
 
 from perception_formation.control import motion_modes
-from perception_formation.control.cost import CostWeights
+from perception_formation.control.cost import DEFAULT_WEIGHTS, CostWeights
 from perception_formation.control.formation import ASSIGNMENTS
 from perception_formation.control.formation_controller import HEADING_MODES, FormationController
 from perception_formation.control.irprop import IRpropPlus
@@ -66,13 +66,18 @@ PARAMS = (
     Param("optimisation/delta_max", float, 1.0),
     Param("optimisation/delta_min", float, 0.005),
     Param("optimisation/delta0", float, 0.5),
-    Param("cost/smoothness_weight", float, 8.0, nonnegative()),
-    Param("cost/attraction_weight", float, 1.0, nonnegative()),
-    Param("cost/goal_depth", float, 5.0, nonnegative()),
-    Param("cost/goal_width", float, 25.0, positive("[m^2]")),
-    Param("cost/obstacle_weight", float, 25.0, nonnegative()),
-    Param("cost/obstacle_width", float, 4.0, positive("[m^2]")),
-    Param("observation/weight", float, 0.0, Rule(lambda w, _: w >= 0, ">= 0 (0 = observation term off)")),
+    Param("cost/smoothness_weight", float, DEFAULT_WEIGHTS["smoothness"], nonnegative()),
+    Param("cost/attraction_weight", float, DEFAULT_WEIGHTS["attraction"], nonnegative()),
+    Param("cost/goal_depth", float, DEFAULT_WEIGHTS["goal_depth"], nonnegative()),
+    Param("cost/goal_width", float, DEFAULT_WEIGHTS["goal_width"], positive("[m^2]")),
+    Param("cost/obstacle_weight", float, DEFAULT_WEIGHTS["obstacle_weight"], nonnegative()),
+    Param("cost/obstacle_width", float, DEFAULT_WEIGHTS["obstacle_width"], positive("[m^2]")),
+    Param(
+        "observation/weight",
+        float,
+        DEFAULT_WEIGHTS["observation"],
+        Rule(lambda w, _: w >= 0, ">= 0 (0 = observation term off)"),
+    ),
     Param("observation/measure", str, "logdet", one_of(MEASURES)),
     Param("observation/prior_sigma", float, 1.0, positive("[m]")),
     Param("observation/softness_px", float, 20.0, nonnegative("[px]")),
@@ -127,21 +132,25 @@ PARAMS = (
 )
 
 
+#: CostWeights' argument of each cost parameter
+COST_PARAMS = {
+    "smoothness": "cost/smoothness_weight",
+    "attraction": "cost/attraction_weight",
+    "goal_depth": "cost/goal_depth",
+    "goal_width": "cost/goal_width",
+    "obstacle_weight": "cost/obstacle_weight",
+    "obstacle_width": "cost/obstacle_width",
+    "observation": "observation/weight",
+}
+
+
 def _optimizer(v, full_name):
     rprop = {key: v["optimisation/" + key] for key in RPROP_KEYS}
     try:
         IRpropPlus(2, **rprop)
     except ValueError as err:
         raise refused(full_name("optimisation"), err)
-    weights = CostWeights(
-        smoothness=v["cost/smoothness_weight"],
-        attraction=v["cost/attraction_weight"],
-        goal_depth=v["cost/goal_depth"],
-        goal_width=v["cost/goal_width"],
-        obstacle_weight=v["cost/obstacle_weight"],
-        obstacle_width=v["cost/obstacle_width"],
-        observation=v["observation/weight"],
-    )
+    weights = CostWeights(**{name: v[key] for name, key in COST_PARAMS.items()})
     return FormationOptimizer(variant=v["variant"], iterations=v["optimisation/steps"], weights=weights, **rprop)
 
 

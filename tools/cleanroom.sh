@@ -109,10 +109,16 @@ log "commit $commit; running in a clean Debian 12 root ($root): $cmd"
 output=$cache/cleanroom-$(date +%Y%m%d-%H%M%S)-$$.log  # runs at the same time do not share a log
 start=$SECONDS
 set +e
-chroot "$root" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM=dumb \
-  PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
-  bash -c 'cd /work/main && eval "$1"' cleanroom "$cmd" 2>&1 | tee "$output"
-status=${PIPESTATUS[0]}
+# In the background, so that INT or TERM reaches the trap at once (bash runs traps only between foreground
+# commands): the cleanup then kills what runs in the root and unmounts it.
+(
+  chroot "$root" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM=dumb \
+    PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    bash -c 'cd /work/main && eval "$1"' cleanroom "$cmd" 2>&1 | tee "$output"
+  exit "${PIPESTATUS[0]}"
+) &
+wait $!
+status=$?
 set -e
 
 echo

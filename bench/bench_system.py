@@ -8,9 +8,13 @@ and measures SIM_SECONDS of search:
 - cpu_<process>_n*: CPU seconds (user + system, from /proc/<pid>/stat) per simulated second of the simulator, of
   the mean drone manager and of all processes; sys_share_n*: the kernel's part of the total;
 - stage_<stage>_n3: CPU seconds per simulated second of each stage over all processes, from a second N = 3 run
-  sampled by py-spy (bench/stage_breakdown.py; skipped with a note when py-spy is not installed).
+  sampled by py-spy (bench/stage_breakdown.py; skipped with a note when py-spy cannot be installed);
+- pipeline_latency_ms_<stage>_p50_n*, _p99_n*: sim-time delay from a camera image with detections to the first
+  detection, estimate, goal and reference that carry it (cumulative; target for the reference: p99 <= the control
+  period + 50 ms, 250 ms at 5 Hz).
 
-Set PF_BENCH_SYSTEM_SIM_S to change the simulated seconds; PY_SPY to the py-spy executable.
+Set PF_BENCH_SYSTEM_SIM_S to change the simulated seconds; PY_SPY to a py-spy executable (default: the pinned one
+of the tools venv, tools/tools_venv.py).
 """
 
 import json
@@ -54,7 +58,7 @@ def summarise(result, n):
     total = {name: v["user"] + v["system"] for name, v in cpu.items()}
     managers = [v for name, v in total.items() if name.endswith("pf_manager")]
     system = sum(v["system"] for v in cpu.values())
-    return {
+    out = {
         "rtf_n%d" % n: result["rtf"],
         "cpu_stub_sim_n%d" % n: total.get("stub_sim", 0.0),
         "cpu_manager_mean_n%d" % n: sum(managers) / len(managers) if managers else 0.0,
@@ -63,6 +67,10 @@ def summarise(result, n):
         "frames_answered_fraction_n%d" % n: result["frames_answered_fraction"],
         "control_ticks_per_sim_s_n%d" % n: result["control_ticks_per_sim_s"],
     }
+    for stage, lat in result["pipeline_latency_ms"].items():
+        out["pipeline_latency_ms_%s_p50_n%d" % (stage, n)] = lat["p50"]
+        out["pipeline_latency_ms_%s_p99_n%d" % (stage, n)] = lat["p99"]
+    return out
 
 
 def stage_totals(result):
@@ -79,7 +87,7 @@ def run():
         out.update(summarise(system_run(n), n))
     py_spy = find_py_spy()
     if py_spy is None:
-        print("   (py-spy not found: no stage breakdown; pip install py-spy)", file=sys.stderr)
+        print("   (no py-spy: no stage breakdown)", file=sys.stderr)
         return out
     directory = tempfile.mkdtemp(prefix="pf_bench_profile_")
     profiled = system_run(3, directory, py_spy)

@@ -4,7 +4,8 @@
 Starts simulation.launch on a free port with real_time_factor 0 (as fast as the machine allows) and the cameras in
 lockstep with the drones' BlobDet (a frame waits until the drone answered the previous one), takes every drone
 off, switches them to search mode on the automatic circle, then measures a fixed simulated time: wall time, the
-CPU time (utime + stime from /proc/<pid>/stat) of every process, the frames answered and the control ticks. With
+CPU time (utime + stime from /proc/<pid>/stat) of every process, the frames answered, the control ticks and the
+pipeline latency per stage (image -> detection -> estimate -> goal -> reference, tools.metrics.pipeline_delays). With
 --profile DIR it also samples every stub_sim and manager process with py-spy during the window and writes the
 per-stage breakdown. Prints one JSON object on stdout. Run with the ROS interpreter from a sourced workspace.
 """
@@ -19,6 +20,7 @@ import sys
 import tempfile
 import time
 
+import numpy as np
 import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -26,6 +28,8 @@ PACKAGE_DIR = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 
 from stage_breakdown import aggregate_raw  # noqa: E402
+
+from perception_formation.tools.metrics import PIPELINE_STAGES, percentiles_ms, pipeline_delays  # noqa: E402
 
 DEFAULT_WORLD = os.path.join(PACKAGE_DIR, "config", "worlds", "grass_plane_color_boxes.yaml")
 #: Spawns added to the default world's eight when more drones fly (clear of the others and of the objects).
@@ -178,17 +182,22 @@ class System:
 
 
 class Counters:
-    """Detections (answered frames), references (control ticks) and the height of every drone."""
+    """Detections (answered frames), references (control ticks), the height of every drone, and, while
+    `tracing`, each drone's pipeline messages (stamp and receive time) for metrics.pipeline_delays."""
 
     def __init__(self, rospy, uavs):
         from mrs_msgs.msg import ReferenceStamped
         from nav_msgs.msg import Odometry
 
-        from perception_formation.msg import DetectionArray
+        from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal
 
+        self.rospy = rospy
         self.height = {}
         self.detections = {u: 0 for u in uavs}
         self.references = {u: 0 for u in uavs}
+        self.tracing = False
+        self.images = {u: [] for u in uavs}
+        self.trace = {u: {stage: ([], []) for stage in PIPELINE_STAGES} for u in uavs}
         self.subs = []
         for u in uavs:
             self.subs += [
@@ -200,15 +209,39 @@ class Counters:
                     "/%s/motion_optimizer/reference" % u, ReferenceStamped, self._on_ref, callback_args=u, queue_size=50
                 ),
             ]
+            self.subs += [
+                rospy.Subscriber(
+                    "/%s/sens_fuse/%s" % (u, stage), kind, self._on_stage, callback_args=(u, stage), queue_size=50
+                )
+                for stage, kind in (("estimate", CentroidEstimate), ("goal", FormationGoal))
+            ]
+
+    def _record(self, uav, stage, msg):
+        if self.tracing:
+            stamps, receive = self.trace[uav][stage]
+            stamps.append(msg.header.stamp.to_sec())
+            receive.append(self.rospy.get_time())
 
     def _on_odom(self, msg, uav):
         self.height[uav] = msg.pose.pose.position.z
 
-    def _on_detections(self, _msg, uav):
+    def _on_detections(self, msg, uav):
         self.detections[uav] += 1
+        self._record(uav, "detection", msg)
+        if self.tracing and msg.detections:
+            self.images[uav].append(msg.header.stamp.to_sec())
 
-    def _on_ref(self, _msg, uav):
+    def _on_stage(self, msg, args):
+        self._record(args[0], args[1], msg)
+
+    def _on_ref(self, msg, uav):
         self.references[uav] += 1
+        self._record(uav, "reference", msg)
+
+    def pipeline_latency_ms(self):
+        """Per stage, over all drones: p50/p99 [ms] from an image with detections to the stage carrying it."""
+        delays = [pipeline_delays(self.images[u], self.trace[u]) for u in self.images]
+        return {stage: percentiles_ms(np.concatenate([d[stage] for d in delays] or [[]])) for stage in PIPELINE_STAGES}
 
 
 def call_all(rospy, uavs, service, kind, *request):
@@ -288,12 +321,14 @@ def measure(args):
         profilers = start_profilers(args.py_spy, processes, args.profile, args.rate, args.gil) if args.profile else {}
         cpu0 = {name: cpu_seconds(pid) for name, pid in processes.items()}
         det0, ref0 = dict(counters.detections), dict(counters.references)
+        counters.tracing = True
         wall0, sim0 = time.monotonic(), rospy.get_time()
         end = sim0 + args.sim_seconds
         wait_sim(rospy, lambda: rospy.get_time() >= end, args.timeout, "the measurement window")
         wall1, sim1 = time.monotonic(), rospy.get_time()
         cpu1 = {name: cpu_seconds(pid) for name, pid in processes.items()}
         det1, ref1 = dict(counters.detections), dict(counters.references)
+        counters.tracing = False
         outputs = stop_profilers(profilers)
         sim = sim1 - sim0
         frames_expected = args.camera_rate * sim
@@ -311,6 +346,7 @@ def measure(args):
             },
             "frames_answered_fraction": sum(det1[u] - det0[u] for u in system.uavs) / (frames_expected * args.uavs),
             "control_ticks_per_sim_s": sum(ref1[u] - ref0[u] for u in system.uavs) / (sim * args.uavs),
+            "pipeline_latency_ms": counters.pipeline_latency_ms(),
         }
         if outputs:
             result["stages"] = {}

@@ -34,7 +34,8 @@ class MissionTest(unittest.TestCase):
                 "references_outside_safety_area",
                 "nonfinite_references",
                 "achieved_real_time_factor",
-                "e2e_latency_ms",
+                "information_age_ms",
+                "pipeline_latency_ms",
             )
         }
         sys.stderr.write("mission metrics (%s): %s\n" % (out, json.dumps(summary)))

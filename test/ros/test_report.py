@@ -221,9 +221,9 @@ def test_metrics_match_the_scripted_mission(generated):
     assert m["fused_position_cov_trace_m2"] == pytest.approx((0.17 + 0.10) / 2)
     assert m["achieved_real_time_factor"] == pytest.approx(0.8)
     # Equal counts at 80 ms and 120 ms: the median lies between them.
-    assert m["e2e_latency_ms"]["p50"] == pytest.approx(100.0, abs=0.5)
-    assert m["e2e_latency_ms"]["p99"] == pytest.approx(120.0, abs=0.5)
-    assert m["e2e_latency_ms"]["count"] == 2 * 225
+    assert m["information_age_ms"]["p50"] == pytest.approx(100.0, abs=0.5)
+    assert m["information_age_ms"]["p99"] == pytest.approx(120.0, abs=0.5)
+    assert m["information_age_ms"]["count"] == 2 * 225
     assert m["collisions"] == 1
     assert m["per_uav"]["uav1"]["final_slot_error_m"] == pytest.approx(0.1, abs=1e-6)
     assert m["per_uav"]["uav2"]["final_slot_index"] == 1

@@ -108,7 +108,7 @@ def test_the_analysis_reads_the_synthetic_mission(report_dir):
     assert m["formation_rms_error_m"] == pytest.approx(0.0, abs=1e-9)
     assert m["min_pairwise_distance_m"] == pytest.approx(6.0) and m["min_pairwise_time_s"] == pytest.approx(5.0)
     assert m["references_total"] == 2 * 90
-    assert m["e2e_latency_ms"]["p50"] == pytest.approx(100.0)
+    assert m["information_age_ms"]["p50"] == pytest.approx(100.0)
     assert m["references_outside_safety_area"] == 0 and m["nonfinite_references"] == 0
 
 

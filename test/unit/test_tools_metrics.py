@@ -135,3 +135,38 @@ def test_series_summary_ignores_nonfinite():
     s = metrics.series_summary([0, 1, 2, 3], [np.nan, 3.0, 1.0, 2.0])
     assert s == {"first": 3.0, "first_time": 1.0, "final": 2.0, "final_time": 3.0, "min": 1.0, "max": 3.0, "mean": 2.0}
     assert metrics.series_summary([0], [np.nan]) is None
+
+
+def test_pipeline_delays_follow_each_image_to_the_first_message_that_carries_it():
+    # images at 1.0 and 1.1 s with objects; BlobDet answers 20 ms later, SensFuse 30 ms after that, the goal
+    # 10 ms later and the control tick (5 Hz, at 1.2 s and 1.4 s) sends the reference
+    images = [1.00, 1.10]
+    stages = {
+        "detection": ([1.00, 1.10], [1.02, 1.12]),
+        "estimate": ([1.00, 1.10], [1.05, 1.15]),
+        "goal": ([1.00, 1.10], [1.06, 1.16]),
+        "reference": ([1.10, 1.10], [1.20, 1.40]),
+    }
+    delays = metrics.pipeline_delays(images, stages)
+    assert delays["detection"] == pytest.approx([0.02, 0.02])
+    assert delays["estimate"] == pytest.approx([0.05, 0.05])
+    assert delays["goal"] == pytest.approx([0.06, 0.06])
+    # the reference at 1.2 s rests on the goal stamped 1.1, which carries both images
+    assert delays["reference"] == pytest.approx([0.2, 0.1])
+    lat = metrics.pipeline_latency_ms(images, stages)
+    assert lat["reference"]["count"] == 2 and lat["reference"]["p50"] == pytest.approx(150.0)
+
+
+def test_pipeline_delays_leave_out_an_image_no_later_message_carries():
+    # the estimate never catches up with the second image (its stamps stay at 1.0): that image is left out of
+    # the estimate stage and every stage after it, not counted with a made-up delay
+    stages = {
+        "detection": ([1.00, 1.10], [1.02, 1.12]),
+        "estimate": ([1.00, 1.00], [1.05, 1.15]),
+        "goal": ([1.00, 1.00], [1.06, 1.16]),
+        "reference": ([1.00, 1.00], [1.20, 1.40]),
+    }
+    delays = metrics.pipeline_delays([1.00, 1.10], stages)
+    assert len(delays["detection"]) == 2
+    assert delays["estimate"] == pytest.approx([0.05])
+    assert delays["reference"] == pytest.approx([0.2])

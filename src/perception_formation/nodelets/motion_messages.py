@@ -30,12 +30,17 @@ def _at_height(xy, height):
     return None if xy is None else (xy[0], xy[1], height)
 
 
-def claim_message(node, own, result):
-    """The drone's claim for the others: position, slot, phase and the last reference it sent."""
-    msg = FormationClaim()
+def _own(msg, node):
+    """`msg` stamped now in the node's world frame, with the node's drone name."""
     msg.header.stamp = rospy.Time.now()
     msg.header.frame_id = node.world_frame
     msg.uav_name = node.uav_name
+    return msg
+
+
+def claim_message(node, own, result):
+    """The drone's claim for the others: position, slot, phase and the last reference it sent."""
+    msg = _own(FormationClaim(), node)
     msg.slot_index = result.slot_index
     msg.num_slots = result.num_slots
     msg.formation_radius = result.formation_radius
@@ -59,10 +64,7 @@ def cost_message(result):
 def state_message(node):
     """The MotionState of the node (called under its lock): modes, last tick's result, failures, hold reason."""
     modes = node.controller.modes
-    msg = MotionState()
-    msg.header.stamp = rospy.Time.now()
-    msg.header.frame_id = node.world_frame
-    msg.uav_name = node.uav_name
+    msg = _own(MotionState(), node)
     msg.mode = modes.mode
     msg.motion_enabled = modes.motion_enabled
     msg.ignore_detections = modes.ignore_detections

@@ -193,9 +193,14 @@ class Analysis:
         m["achieved_real_time_factor"] = tl.result.get("achieved_real_time_factor", self.data.last_rtf)
         m["wall_duration_s"] = tl.result.get("wall_duration_s")
         m["sim_duration_s"] = tl.result.get("sim_duration_s")
-        m["e2e_latency_ms"] = metrics.latency_percentiles_ms(
+        m["information_age_ms"] = metrics.latency_percentiles_ms(
             [t for r in recs.values() for t in r.ref_receive_t], [s for r in recs.values() for s in r.ref_stamp]
         )
+        delays = {u: metrics.pipeline_delays(*_pipeline_inputs(recs[u])) for u in self.uavs}
+        m["pipeline_latency_ms"] = {
+            stage: metrics.percentiles_ms(np.concatenate([d[stage] for d in delays.values()] or [[]]))
+            for stage in metrics.PIPELINE_STAGES
+        }
         m["collisions"] = len(self.data.collisions)
         m["collision_events"] = self.data.collisions
 
@@ -224,7 +229,20 @@ class Analysis:
                 "references": len(r.ref_p),
                 "final_estimate": r.est_p[idx[-1]] if idx else None,
                 "final_position_cov_trace_m2": metrics.position_covariance_trace(r.est_cov[idx[-1]]) if idx else None,
-                "e2e_latency_ms": metrics.latency_percentiles_ms(r.ref_receive_t, r.ref_stamp),
+                "information_age_ms": metrics.latency_percentiles_ms(r.ref_receive_t, r.ref_stamp),
+                "pipeline_latency_ms": {k: metrics.percentiles_ms(v) for k, v in delays[u].items()},
             }
         m["per_uav"] = per_uav
         return m
+
+
+def _pipeline_inputs(r):
+    """metrics.pipeline_delays' arguments from one drone's record: its images with objects and each stage."""
+    images = [t for t, n in zip(r.det_t, r.det_count) if n > 0]
+    stages = {
+        "detection": (r.det_t, r.det_receive_t),
+        "estimate": (r.est_t, r.est_receive_t),
+        "goal": (r.goal_t, r.goal_receive_t),
+        "reference": (r.ref_stamp, r.ref_receive_t),
+    }
+    return images, stages

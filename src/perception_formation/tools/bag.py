@@ -62,8 +62,11 @@ class DroneRecord:
     def __init__(self):
         self.odom_t, self.odom_p = [], []
         self.det_t, self.det_count, self.det_points, self.det_colors = [], [], [], []
+        self.det_receive_t = []
         self.est_t, self.est_p, self.est_cov, self.est_valid = [], [], [], []
+        self.est_receive_t = []
         self.goal_t, self.goal_c, self.goal_r, self.goal_valid = [], [], [], []
+        self.goal_receive_t = []
         self.state_t, self.state_cost, self.state_mode = [], [], []
         self.claim_t, self.claim_slot, self.claim_index = [], [], []
         self.ref_receive_t, self.ref_stamp, self.ref_p, self.ref_frame = [], [], [], []
@@ -75,6 +78,7 @@ class DroneRecord:
             self.odom_p.append(_xyz(msg.pose.pose.position))
         elif kind == "detections":
             self.det_t.append(_stamp_or(msg.header, bag_t))
+            self.det_receive_t.append(bag_t)
             self.det_count.append(len(msg.detections))
             for d in msg.detections:
                 self.det_points.append(_xyz(d.position))
@@ -83,11 +87,13 @@ class DroneRecord:
             if msg.uav_name and msg.uav_name != uav:
                 return  # only the drone's own estimate counts
             self.est_t.append(_stamp_or(msg.header, bag_t))
+            self.est_receive_t.append(bag_t)
             self.est_p.append(_xyz(msg.position))
             self.est_cov.append(list(msg.covariance))
             self.est_valid.append(bool(msg.valid))
         elif kind == "goal":
             self.goal_t.append(_stamp_or(msg.header, bag_t))
+            self.goal_receive_t.append(bag_t)
             self.goal_c.append(_xyz(msg.centroid))
             self.goal_r.append(msg.formation_radius)
             self.goal_valid.append(bool(msg.valid))

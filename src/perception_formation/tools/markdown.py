@@ -64,7 +64,7 @@ SUMMARY_KEYS = (
     "achieved_real_time_factor",
     "wall_duration_s",
     "sim_duration_s",
-    "e2e_latency_ms",
+    "information_age_ms",
     "collisions",
     "truth_source",
 )
@@ -99,11 +99,11 @@ def write_markdown(a, figs, out):
         "## Per drone",
         "",
         "| drone | final slot | final slot error [m] | frames with objects / frames | "
-        "detections | references | cov trace [m^2] | latency p50/p99 [ms] |",
+        "detections | references | cov trace [m^2] | information age p50/p99 [ms] |",
         "|---" * 8 + "|",
     ]
     for u, d in m["per_uav"].items():
-        lat = d["e2e_latency_ms"]
+        lat = d["information_age_ms"]
         lines.append(
             "| %s | %s | %s | %d / %d | %d | %d | %s | %s / %s |"
             % (
@@ -119,6 +119,17 @@ def write_markdown(a, figs, out):
                 _fmt(lat["p99"]),
             )
         )
+    lines += ["", "## Pipeline latency", ""]
+    lines += [
+        "From a camera image with detections to the first message of each stage that carries it (cumulative, "
+        "all drones; sim time). The information age above instead runs from the newest image a reference rests "
+        "on, which grows while nothing new is in view.",
+        "",
+        "| stage | p50 [ms] | p99 [ms] | images |",
+        "|---|---|---|---|",
+    ]
+    for stage, lat in m["pipeline_latency_ms"].items():
+        lines.append("| %s | %s | %s | %d |" % (stage, _fmt(lat["p50"]), _fmt(lat["p99"]), lat["count"]))
     lines += ["", "## Figures", ""]
     for key, _, title in FIGURES:
         if key in figs:

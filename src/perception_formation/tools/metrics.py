@@ -164,14 +164,57 @@ def reference_violations(points, safety_area):
 
 
 def latency_percentiles_ms(receive_times, stamps):
-    """p50/p99 [ms] of receive time minus image stamp; stamps of 0 (no image behind the reference) are skipped."""
+    """p50/p99 [ms] of receive time minus stamp; stamps of 0 (no image behind the reference) are skipped."""
     receive_times = np.asarray(receive_times, dtype=float)
     stamps = np.asarray(stamps, dtype=float)
     mask = (stamps > 0) & np.isfinite(stamps) & np.isfinite(receive_times)
-    lat = 1000.0 * (receive_times[mask] - stamps[mask])
+    return percentiles_ms(receive_times[mask] - stamps[mask])
+
+
+def percentiles_ms(seconds):
+    """p50/p99 [ms] and count of delays [s]."""
+    lat = 1000.0 * np.asarray(seconds, dtype=float)
     if len(lat) == 0:
         return {"p50": None, "p99": None, "count": 0}
     return {"p50": float(np.percentile(lat, 50)), "p99": float(np.percentile(lat, 99)), "count": int(len(lat))}
+
+
+#: the pipeline's stages after the image, in order
+PIPELINE_STAGES = ("detection", "estimate", "goal", "reference")
+
+
+def pipeline_latency_ms(image_stamps, stages, max_scan=200):
+    """p50/p99 [ms] per stage of pipeline_delays."""
+    return {name: percentiles_ms(delays) for name, delays in pipeline_delays(image_stamps, stages, max_scan).items()}
+
+
+def pipeline_delays(image_stamps, stages, max_scan=200):
+    """Delays [s] from each camera image with detections to each stage that first carries it.
+
+    image_stamps: stamps [s] of the images whose detections held objects (the detection message carries the
+    image's stamp); stages: {stage name: (stamps, receive times)} for "detection", "estimate", "goal" and
+    "reference" (the recorded reference copy is stamped with its goal's stamp), each in receive order. An image
+    has reached a stage at the first message received after the image reached the previous stage whose stamp
+    is at least the image's: SensFuse stamps its estimate and goal with the newest measurement they rest on.
+    The figure of each stage is cumulative, from the image's stamp. An image not carried by a later message
+    within `max_scan` messages is left out of that stage and those after it. Returns {stage: array of delays}."""
+    out = {}
+    reached = np.asarray(image_stamps, dtype=float).copy()  # receive time at the previous stage
+    images = reached.copy()
+    alive = np.isfinite(images) & (images > 0)
+    for name in PIPELINE_STAGES:
+        stamps, receive = (np.asarray(v, dtype=float) for v in stages[name])
+        arrived = np.full(len(images), np.nan)
+        for i in np.flatnonzero(alive):
+            k = int(np.searchsorted(receive, reached[i], side="left"))
+            for j in range(k, min(k + max_scan, len(receive))):
+                if stamps[j] >= images[i]:
+                    arrived[i] = receive[j]
+                    break
+        alive &= np.isfinite(arrived)
+        reached = np.where(alive, arrived, reached)
+        out[name] = arrived[alive] - images[alive]
+    return out
 
 
 def position_covariance_trace(covariance36):

@@ -50,6 +50,7 @@
   <!-- tools/dependencies.tsv lists the same keys (test/unit/test_dependency_manifest.py checks) and what has none -->
   <test_depend>rostest</test_depend>
   <test_depend>genpy</test_depend>
+  <test_depend>cv_bridge</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-catkin-tools</test_depend>

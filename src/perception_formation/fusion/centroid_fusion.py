@@ -15,7 +15,7 @@ import numpy as np
 from perception_formation.fusion.centroid_memory import CentroidMemory, frame_centroid
 from perception_formation.fusion.formation_radius import FormationRadius, spread_radius
 from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
-from perception_formation.fusion.network_filter import INFORMATION, NetworkFilter
+from perception_formation.fusion.network_filter import INFORMATION, INTERSECTION, KALMAN, NetworkFilter
 from perception_formation.fusion.object_map import ObjectMap, map_centroid, merge_maps
 
 CENTROID_MEMORY = "centroid_memory"
@@ -28,6 +28,10 @@ PROCESS_NOISE = {CENTROID_MEMORY: 0.1, OBJECT_MAP: 1e-3}
 #: centroid_memory: the frame centroid's measurement noise [m^2] (the thesis' r = 5). The centroid of what is
 #: visible jumps whenever the visible subset changes, which only a large value absorbs.
 MEASUREMENT_NOISE = 5.0
+#: how the network filter fuses the mode's measurement: the frame centroid is independent of the neighbours'
+#: estimates (Kalman update, the thesis); the merged map's centroid already holds the neighbours' maps that their
+#: estimates were made of (covariance intersection, so it is not counted twice; docs/fusion.md).
+CORRECTION = {CENTROID_MEMORY: KALMAN, OBJECT_MAP: INTERSECTION}
 #: object_map: noise [m^2] added to the map centroid's own covariance, which already describes the measurement,
 #: so it only needs to be small (docs/fusion.md).
 ADDED_NOISE = 1e-3
@@ -105,6 +109,7 @@ class CentroidFusion:
             config.max_extrapolation,
             JumpConfirmingGate(config.gate_chi2, config.confirm_count),
             config.bounds,
+            CORRECTION[config.mode],
         )
         self.memory = CentroidMemory(config.memory_size)
         self.spreads = collections.deque(maxlen=config.memory_size)

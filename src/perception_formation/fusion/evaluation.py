@@ -1,7 +1,9 @@
 """Scripted, ROS-free multi-drone simulation that measures the fusion choices (numbers for docs/fusion.md).
 
 `python3 -m perception_formation.fusion.evaluation` prints, for each mode and averaging, the goal error against the
-true centroid of the detectable objects, the NEES of the shared estimate and the disagreement between drones.
+true centroid of the detectable objects, the NEES of the shared estimate (in every mode) and the disagreement
+between drones; for object_map also the NEES of the network filter's measurement (the merged map's centroid), with
+the filter's Kalman and covariance-intersection corrections side by side.
 Scenario: objects on the ground, drones hovering on small circles at 5 m with a downward camera whose footprint
 covers only part of the objects, 30 Hz camera with jitter, estimates exchanged at 10 Hz with 50 ms latency, and a
 burst of false positives (a part of the drone hanging in front of the camera, thesis Fig. 5.14).
@@ -9,8 +11,9 @@ burst of false positives (a part of the drone hanging in front of the camera, th
 
 import numpy as np
 
-from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, MODES, CentroidFusion, FusionConfig
-from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
+from perception_formation.fusion.centroid_fusion import CENTROID_MEMORY, MODES, OBJECT_MAP, CentroidFusion, FusionConfig
+from perception_formation.fusion.network_filter import AVERAGINGS, CORRECTIONS, INFORMATION, SharedEstimate
+from perception_formation.fusion.object_map import map_centroid
 
 OBJECTS = (
     ("red", (-4.0, -1.5, 0.0)),
@@ -72,27 +75,40 @@ def run(
     filter_values=None,
     localisation_sigma=0.1,
     scenario="objects",
+    correction=None,
+    localisation_noise=None,
 ):
-    """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m].
+    """Simulate and return metrics: goal_rmse [m], estimate_rmse [m], nees (3 = consistent), disagreement [m],
+    measurement_nees (object_map: of the merged map's centroid with the covariance the filter is given; else nan).
 
     scenario "objects": the six objects above, each drone sees a changing subset. scenario "one_target": a single
     object that drone 1 sees well, drone 2 sees with 5x the noise half of the time, the others never (this is where
     the averaging of the network filter matters). filter_values: optional (q, r) instead of the mode's defaults, r the
     mode's measurement (centroid_memory) or added (object_map) noise; localisation_sigma [m]: per-drone constant
-    offset of everything the drone measures (localisation error)."""
+    offset of everything the drone measures (localisation error). correction: the network filter's correction
+    instead of the mode's (network_filter.CORRECTIONS); localisation_noise: object_map/localisation_noise [m^2]
+    instead of the default."""
     rng = np.random.RandomState(seed)
     offsets = [rng.normal(0.0, localisation_sigma, 3) * np.array([1.0, 1.0, 0.5]) for _ in range(num_drones)]
     names = ["uav%d" % (i + 1) for i in range(num_drones)]
-    cfg = FusionConfig(mode=mode, averaging=averaging)
+    values = dict(mode=mode, averaging=averaging)
     if filter_values is not None:  # r stands for the noise of either mode: each mode uses only its own
         q, r = filter_values
-        cfg = FusionConfig(mode=mode, averaging=averaging, q=q, measurement_noise=r, added_noise=r)
+        values.update(q=q, measurement_noise=r, added_noise=r)
+    if localisation_noise is not None:
+        values.update(localisation_noise=localisation_noise)
+    cfg = FusionConfig(**values)
     fusions = [CentroidFusion(n, names, cfg) for n in names]
+    if correction is not None:
+        if correction not in CORRECTIONS:
+            raise ValueError("correction must be one of %s, got %r" % (CORRECTIONS, correction))
+        for f in fusions:
+            f.filter.correction = correction
     truth = detectable_centroid(num_drones, duration) if scenario == "objects" else ONE_TARGET[1]
     in_flight = []  # (arrival time, receiver index, SharedEstimate, objects)
     next_frame = [0.01 * i for i in range(num_drones)]
     next_exchange = 0.0
-    goal_err, est_err, nees, spread = [], [], [], []
+    goal_err, est_err, nees, spread, measurement_nees = [], [], [], [], []
     t = 0.0
     while t < duration:
         t = min(min(next_frame), next_exchange)
@@ -119,6 +135,12 @@ def run(
                     d = e.x[:3] - truth
                     est_err.append(np.linalg.norm(d))
                     nees.append(float(d.dot(np.linalg.solve(e.P[:3, :3], d))))
+                    if mode == OBJECT_MAP:
+                        z, cov = map_centroid(f.merged_map())
+                        if z is not None:
+                            dz = z - truth
+                            cov = cov + f.extra_noise * np.eye(3)
+                            measurement_nees.append(float(dz.dot(np.linalg.solve(cov, dz))))
                 if len(goals) > 1:
                     spread.append(max(np.linalg.norm(a - b) for a in goals for b in goals))
             next_exchange += EXCHANGE_DT
@@ -140,6 +162,7 @@ def run(
         "estimate_rmse": float(np.sqrt(np.mean(np.square(est_err)))),
         "nees": float(np.mean(nees)),
         "disagreement": float(np.max(spread)) if spread else float("nan"),
+        "measurement_nees": float(np.mean(measurement_nees)) if measurement_nees else float("nan"),
     }
 
 
@@ -177,7 +200,36 @@ EXPERIMENTS = (
 )
 
 
+#: object_map's correction: (label, localisation_noise [m^2]): the default, and the one matching the simulated
+#: offsets (sigma 0.1 m horizontally), with which a consistent filter has NEES 3.
+CORRECTION_NOISES = (("default 0.0625", None), ("matched 0.01", 0.01))
+
+
+def correction_table(seeds=(1, 2, 3), duration=60.0):
+    """object_map, information averaging, 0.1 m offsets: [(correction, noise label, metrics)] for both corrections."""
+    rows = []
+    for correction in CORRECTIONS:
+        for label, noise in CORRECTION_NOISES:
+            runs = [
+                run(OBJECT_MAP, INFORMATION, seed=s, duration=duration, correction=correction, localisation_noise=noise)
+                for s in seeds
+            ]
+            rows.append((correction, label, {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}))
+    return rows
+
+
 def main():
+    print("object_map correction, different subsets, 0.1 m localisation offsets (3 seeds x 60 s)")
+    print(
+        "%-13s %-15s %10s %13s %10s %17s"
+        % ("correction", "loc. noise", "goal_rmse", "estimate_rmse", "nees", "measurement_nees")
+    )
+    for correction, label, m in correction_table():
+        print(
+            "%-13s %-15s %10.4f %13.4f %10.4g %17.4g"
+            % (correction, label, m["goal_rmse"], m["estimate_rmse"], m["nees"], m["measurement_nees"]),
+            flush=True,
+        )
     for title, scenario, modes, values, sigma in EXPERIMENTS:
         print("%s (scenario %s, 3 seeds x 60 s)" % (title, scenario))
         print(

@@ -3,6 +3,9 @@
 State x = (x, y, z, vx, vy, vz). The process noise is added once per prediction step (Q = q I6, as in the original
 code), not scaled by dt: this is what makes the original's logged covariances (thesis Tables 5.1-5.4) reproducible.
 The correction uses the Joseph form and symmetrises P, so P stays symmetric positive definite.
+
+`update_intersection` is the correction for a measurement that is not independent of the prior (it already holds
+information the prior was built from): covariance intersection, consistent for any correlation between the two.
 """
 
 import numpy as np
@@ -70,3 +73,38 @@ class ConstantVelocityKF:
         ikh = I6 - k.dot(H)
         self.P = symmetrise(ikh.dot(self.P).dot(ikh.T) + k.dot(r).dot(k.T))
         return self.x, self.P
+
+    def update_intersection(self, z, R, iterations=40):
+        """Covariance-intersection correction with z (3,) of covariance R (3x3): the Kalman update with R / (1 - w)
+        and the prior's position rows and columns scaled by 1 / sqrt(w) (position block Pp / w, velocity block kept),
+        which gives the position covariance (w Pp^-1 + (1 - w) R^-1)^-1. Scaling the whole prior by 1 / w instead
+        would inflate the velocity variance on every update without bound. w in [0.001, 0.999] minimises the trace
+        of the position covariance (convex in w; golden-section search). Returns w."""
+        z = np.asarray(z, dtype=float).reshape(3)
+        r = symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
+            raise ValueError("measurement and its covariance must be finite")
+        prior_info = np.linalg.inv(self.P[:3, :3])
+        measurement_info = np.linalg.inv(r)
+
+        def trace(w):
+            return float(np.trace(np.linalg.inv(w * prior_info + (1.0 - w) * measurement_info)))
+
+        lo, hi = 1e-3, 1.0 - 1e-3
+        ratio = (np.sqrt(5.0) - 1.0) / 2.0
+        a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+        fa, fb = trace(a), trace(b)
+        for _ in range(iterations):
+            if fa <= fb:
+                hi, b, fb = b, a, fa
+                a = hi - ratio * (hi - lo)
+                fa = trace(a)
+            else:
+                lo, a, fa = a, b, fb
+                b = lo + ratio * (hi - lo)
+                fb = trace(b)
+        w = 0.5 * (lo + hi)
+        scale = np.concatenate((np.full(3, 1.0 / np.sqrt(w)), np.ones(3)))
+        self.P = symmetrise(self.P * np.outer(scale, scale))
+        self.update(z, r / (1.0 - w))
+        return w

@@ -13,6 +13,14 @@ Two averagings are offered:
   is weighted by its confidence, and the covariance stays conservative for any unknown correlation between the
   drones' estimates (docs/fusion.md has the measured comparison).
 
+Two corrections with the own measurement:
+- KALMAN: the thesis' Kalman update; right when the measurement is independent of the prior (centroid_memory: the
+  own camera frame, which no neighbour's estimate holds).
+- INTERSECTION: covariance intersection (ConstantVelocityKF.update_intersection); for a measurement that already
+  holds what the prior was built from (object_map: the merged map's centroid contains the neighbours' maps, which
+  their shared estimates, and so the averaged prior, were made of). A Kalman update would count that information
+  again on every frame and make the estimate overconfident (docs/fusion.md has the measured NEES).
+
 A drone that has no measurement of its own follows the network with `propagate` (prediction only, no correction).
 An estimate is never moved forward by wall-clock time: without new information it is kept as it is.
 
@@ -30,6 +38,9 @@ from perception_formation.fusion.kalman import ConstantVelocityKF, H, symmetrise
 MEAN = "mean"
 INFORMATION = "information"
 AVERAGINGS = (MEAN, INFORMATION)
+KALMAN = "kalman"
+INTERSECTION = "intersection"
+CORRECTIONS = (KALMAN, INTERSECTION)
 
 INITIALISED = "initialised"
 
@@ -103,16 +114,20 @@ class NetworkFilter:
         max_extrapolation=1.0,
         gate=None,
         bounds=None,
+        correction=KALMAN,
     ):
         if own_name not in uav_names:
             raise ValueError("own name %r is not in uav_names %r" % (own_name, list(uav_names)))
         if averaging not in AVERAGINGS:
             raise ValueError("averaging must be one of %s, got %r" % (AVERAGINGS, averaging))
+        if correction not in CORRECTIONS:
+            raise ValueError("correction must be one of %s, got %r" % (CORRECTIONS, correction))
         if not neighbour_timeout > 0.0 or not max_extrapolation >= 0.0:
             raise ValueError("neighbour_timeout must be > 0 and max_extrapolation >= 0")
         self.own_name = own_name
         self.uav_names = tuple(uav_names)
         self.averaging = averaging
+        self.correction = correction
         self.neighbour_timeout = float(neighbour_timeout)
         self.max_extrapolation = float(max_extrapolation)
         self.gate = gate
@@ -215,7 +230,13 @@ class NetworkFilter:
                 result = JUMP
             else:
                 with np.errstate(all="ignore"):
-                    self.kf.update(z, R)
+                    try:
+                        if self.correction == INTERSECTION:
+                            self.kf.update_intersection(z, R)
+                        else:
+                            self.kf.update(z, R)
+                    except np.linalg.LinAlgError:
+                        self.kf.P = np.full((6, 6), np.nan)  # found unusable just below: the estimate is kept
                 result = ACCEPT
             if not self._usable(self.kf.x, self.kf.P):
                 self.kf.x, self.kf.P = self._kept

@@ -41,8 +41,8 @@ motion_optimizer:
     delta_max: 1.0
     delta_min: 0.005
     delta0: 0.5
-  cost:                         # original weights (thesis ch. 4, formation_v.2 Optimiser.cpp)
-    smoothness_weight: 8.0
+  cost:                         # original weights (thesis ch. 4, formation_v.2 Optimiser.cpp), except:
+    smoothness_weight: 2.0      # original 8: 1/9 of the way per tick, too slow in closed loop (docs/control.md)
     attraction_weight: 1.0
     goal_depth: 5.0
     goal_width: 25.0            # [m^2]

@@ -58,7 +58,7 @@ def test_every_neighbour_gets_the_same_bump():
 
 
 def test_term_values_are_reported_in_a_fixed_order():
-    cost = c.FormationCost(c.CostWeights(), (0.0, 0.0), (1.0, 0.0), [(0.0, 2.0)])
+    cost = c.FormationCost(c.CostWeights(**c.ORIGINAL_WEIGHTS), (0.0, 0.0), (1.0, 0.0), [(0.0, 2.0)])
     names, values = cost.term_values((0.5, 0.0))
     assert names == list(c.TERM_NAMES)
     assert values[0] == pytest.approx(8 * 0.25)

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from perception_formation.control.cost import ORIGINAL_WEIGHTS, CostWeights
 from perception_formation.control.optimizer import FormationOptimizer, LegacyV2Optimiser
 
 
@@ -25,7 +26,8 @@ def test_both_variants_settle_on_the_goal_with_perfect_tracking(variant):
 
 
 def test_irprop_plus_minimises_the_tick_cost():
-    opt = FormationOptimizer()
+    # the original's weights: the tick's minimum lies 0.2 m away, well within 25 iterations' reach
+    opt = FormationOptimizer(weights=CostWeights(**ORIGINAL_WEIGHTS))
     own, nbs, goal = (0.0, 0.0), [(1.0, 0.5)], (4.0, 1.0)
     x = np.array(opt.step(own, nbs, goal))
     cost = opt.cost(own, nbs, goal)

@@ -1,7 +1,11 @@
 """The formation cost of one drone over its horizontal position w = (x, y), as separate terms with gradients.
 
-Defaults are the original controller's constants (Optimiser.cpp, see docs/control.md):
+The original controller's constants (Optimiser.cpp, see docs/control.md) are ORIGINAL_WEIGHTS:
     J = 8 |w - w_prev|^2 + |w - g|^2 + 5 (1 - exp(-|w - g|^2 / 25)) + sum_k 25 exp(-|w - o_k|^2 / 4) [+ observation]
+The defaults (DEFAULT_WEIGHTS) differ in the smoothness weight only, 2 instead of 8: anchored at the tick's start,
+8 makes each tick's minimum lie 1/9 of the way to a far goal, a pursuit almost twice as slow as the original in
+closed loop (docs/control.md, control.evaluation); with 2 it lies a third of the way, and the MRS tracker limits the
+speed.
 The goal dip is written as depth * (1 - exp(...)) instead of the original's "+5 ... -5 exp(...)": same value
 and gradient, and it makes every term non-negative and zero at its optimum. Unlike the original, every neighbour
 gets the same bump in the cost and in the gradient.
@@ -43,8 +47,8 @@ def neighbour_bumps(w, neighbours, weight=25.0, width=4.0):
     return float(np.sum(e)), -2.0 / width * (e @ d)
 
 
-#: the original's weights and widths (goal_width, obstacle_width [m^2]); the observation term is off by default
-DEFAULT_WEIGHTS = {
+#: the original's weights and widths (goal_width, obstacle_width [m^2]); the observation term is off
+ORIGINAL_WEIGHTS = {
     "smoothness": 8.0,
     "attraction": 1.0,
     "goal_depth": 5.0,
@@ -53,6 +57,8 @@ DEFAULT_WEIGHTS = {
     "obstacle_width": 4.0,
     "observation": 0.0,
 }
+#: the defaults: the original's, with the smoothness weight from the closed-loop comparison (docs/control.md)
+DEFAULT_WEIGHTS = dict(ORIGINAL_WEIGHTS, smoothness=2.0)
 
 
 class CostWeights:

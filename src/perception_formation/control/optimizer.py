@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from perception_formation.control.cost import CostWeights, FormationCost
+from perception_formation.control.cost import ORIGINAL_WEIGHTS, CostWeights, FormationCost
 from perception_formation.control.irprop import IRpropPlus
 
 VARIANTS = ("irprop_plus", "legacy_v2")
@@ -43,7 +43,7 @@ class FormationOptimizer:
         self.iterations = iterations
         if variant == "legacy_v2":
             self._legacy = LegacyV2Optimiser()
-            self.weights = CostWeights()
+            self.weights = CostWeights(**ORIGINAL_WEIGHTS)
         else:
             self.weights = weights if weights is not None else CostWeights()
             self._rprop = IRpropPlus(2, eta_plus, eta_minus, delta_max, delta_min, delta0)

@@ -232,7 +232,8 @@ class Counters:
             self.images[uav].append(msg.header.stamp.to_sec())
 
     def _on_stage(self, msg, args):
-        self._record(args[0], args[1], msg)
+        if msg.valid:  # an invalid estimate or goal is stamped now and carries no image
+            self._record(args[0], args[1], msg)
 
     def _on_ref(self, msg, uav):
         self.references[uav] += 1

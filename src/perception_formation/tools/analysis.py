@@ -241,8 +241,15 @@ def _pipeline_inputs(r):
     images = [t for t, n in zip(r.det_t, r.det_count) if n > 0]
     stages = {
         "detection": (r.det_t, r.det_receive_t),
-        "estimate": (r.est_t, r.est_receive_t),
-        "goal": (r.goal_t, r.goal_receive_t),
+        "estimate": _valid(r.est_t, r.est_receive_t, r.est_valid),
+        "goal": _valid(r.goal_t, r.goal_receive_t, r.goal_valid),
         "reference": (r.ref_stamp, r.ref_receive_t),
     }
     return images, stages
+
+
+def _valid(stamps, receive, valid):
+    """(stamps, receive times) of the valid messages only: an invalid estimate or goal is stamped now and carries
+    no image."""
+    keep = [i for i, v in enumerate(valid) if v]
+    return [stamps[i] for i in keep], [receive[i] for i in keep]

@@ -26,6 +26,9 @@ NODE = textwrap.dedent(
     latched_msg = String(data="latched")
     latched.publish(latched_msg)
     late_sub = rospy.Subscriber("/intra/latched", String, late.append, queue_size=1)
+    raw = []  # a subscriber of any type (Component.subscribe_bounded) gets the serialized bytes
+    raw_pub = rospy.Publisher("/intra/raw", String, queue_size=10)
+    raw_sub = rospy.Subscriber("/intra/raw", rospy.AnyMsg, raw.append, queue_size=10)
     deadline = time.time() + 90
     while pub.impl.get_num_connections() < 1 and time.time() < deadline:  # the external echo
         time.sleep(0.05)
@@ -34,8 +37,9 @@ NODE = textwrap.dedent(
     for msg in sent:
         pub.publish(msg)
         time.sleep(0.05)
+    raw_pub.publish(String(data="as bytes"))
     deadline = time.time() + 5
-    while (len(got) < len(sent) or not late) and time.time() < deadline:
+    while (len(got) < len(sent) or not late or not raw) and time.time() < deadline:
         time.sleep(0.05)
     print(json.dumps({
         "same_objects": len(got) == len(sent) and all(a is b for a, b in zip(got, sent)),
@@ -44,6 +48,7 @@ NODE = textwrap.dedent(
         "counted": local_counted,
         "latched_same": bool(late) and late[0] is latched_msg,
         "callerid": got[0]._connection_header["callerid"] if got else None,
+        "raw": String().deserialize(raw[0]._buff).data if raw else None,
     }))
     sys.stdout.flush()
     """
@@ -93,4 +98,5 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
     assert result["counted"] == 2  # get_num_connections() counts the in-process subscriber too
     assert result["latched_same"], result
     assert result["callerid"] == "/intra_node"
+    assert result["raw"] == "as bytes"  # the mission's SensFuse got no detections when AnyMsg was skipped
     assert echoed.decode().count("data:") == 5

@@ -12,6 +12,7 @@ message is not changed by its receiver (several components may hold the same obj
 """
 
 import collections
+import io
 import threading
 
 import rospy
@@ -72,8 +73,19 @@ def _link(impl):
         return link
 
 
-def _compatible(impl, message):
-    return impl.data_class._md5sum == message._md5sum and impl.data_class._type == message._type
+def _for(impl, message):
+    """What the subscriber `impl` gets of `message`: the object itself when it subscribed with the message's type;
+    the serialized bytes as a rospy.AnyMsg when it subscribed to any type (Component.subscribe_bounded reads the
+    size before it deserializes); None for a subscriber of another type."""
+    if impl.data_class is rospy.AnyMsg:
+        buff = io.BytesIO()
+        message.serialize(buff)
+        raw = rospy.AnyMsg()
+        raw._buff = buff.getvalue()
+        return raw
+    if impl.data_class._md5sum == message._md5sum and impl.data_class._type == message._type:
+        return message
+    return None
 
 
 def _stamp_header(message, resolved_name, latched):
@@ -98,10 +110,12 @@ def _local_subscriber(resolved_name):
 def deliver(publisher_impl, message):
     """Hand `message` to this process's subscribers of the publisher's topic."""
     impl = _local_subscriber(publisher_impl.resolved_name)
-    if impl is None or not _compatible(impl, message):
+    if impl is None:
         return
     _stamp_header(message, publisher_impl.resolved_name, publisher_impl.is_latch)
-    _link(impl).push(message)
+    local = _for(impl, message)
+    if local is not None:
+        _link(impl).push(local)
 
 
 def install():
@@ -133,9 +147,10 @@ def install():
         add_callback(self, cb, cb_args)
         publisher = get_topic_manager().get_publisher_impl(self.resolved_name)
         if publisher is not None and publisher.is_latch and publisher.latch is not None:
-            if _compatible(self, publisher.latch):
-                _stamp_header(publisher.latch, self.resolved_name, True)
-                _link(self).push(publisher.latch, (cb, cb_args))
+            _stamp_header(publisher.latch, self.resolved_name, True)
+            local = _for(self, publisher.latch)
+            if local is not None:
+                _link(self).push(local, (cb, cb_args))
 
     get_num_connections = topics.Publisher.get_num_connections
 

@@ -46,6 +46,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>tmux</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_aggregator</exec_depend>
 
   <!-- tools/dependencies.tsv lists the same keys (test/unit/test_dependency_manifest.py checks) and what has none -->
   <test_depend>rostest</test_depend>

@@ -14,6 +14,7 @@
   <arg name="record" default="false" doc="record a rosbag of the mission topics"/>
   <arg name="bag" default="$(env HOME)/.ros/perception_formation.bag"/>
   <arg name="rviz" default="false"/>
+  <arg name="diagnostics" default="true" doc="diagnostic_aggregator: /diagnostics_agg, one group per drone"/>
 
   <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
   <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
@@ -37,6 +38,8 @@
     <param name="camera/in_drone_managers" value="$(arg cameras_in_managers)"/>
   </node>
 
+  <include if="$(arg diagnostics)" file="$(find perception_formation)/launch/diagnostics.launch"/>
+
   <group if="$(arg start_uavs)">
     <include file="$(find perception_formation)/launch/team.launch">
       <arg name="uav_names" value="$(arg uav_names)"/>
@@ -44,6 +47,7 @@
       <arg name="standalone" value="$(arg standalone)"/>
       <arg name="custom_config" value="$(arg custom_config)"/>
       <arg name="sim_camera" value="$(arg cameras_in_managers)"/>
+      <arg name="diagnostics" value="$(arg diagnostics)"/>
     </include>
   </group>
 

@@ -10,6 +10,7 @@
   <arg name="required" default="false"
        doc="false: one drone's crashed stack does not end the others' (the simulator stays required)"/>
   <arg name="sim_camera" default="false"/>
+  <arg name="diagnostics" default="true"/>
   <arg name="first" value="$(eval arg('team').strip('[] ').split(',')[0].strip())"/>
   <arg name="rest" value="$(eval '[' + ','.join(n.strip() for n in arg('team').strip('[] ').split(',')[1:]) + ']')"/>
 
@@ -22,6 +23,7 @@
     <arg name="custom_config" value="$(arg custom_config)"/>
     <arg name="required" value="$(arg required)"/>
     <arg name="sim_camera" value="$(arg sim_camera)"/>
+    <arg name="diagnostics" value="$(arg diagnostics)"/>
   </include>
   <include if="$(eval arg('rest') != '[]')" file="$(find perception_formation)/launch/team.launch">
     <arg name="uav_names" value="$(arg uav_names)"/>
@@ -32,5 +34,6 @@
     <arg name="RUN_TYPE" value="$(arg RUN_TYPE)"/>
     <arg name="required" value="$(arg required)"/>
     <arg name="sim_camera" value="$(arg sim_camera)"/>
+    <arg name="diagnostics" value="$(arg diagnostics)"/>
   </include>
 </launch>

@@ -13,6 +13,8 @@
        doc="true: the death of this drone's process ends the whole launch (team.launch passes false)"/>
   <arg name="sim_camera" default="false"
        doc="true: the stub simulator's camera of this drone renders in its manager (simulation.launch sets it)"/>
+  <arg name="diagnostics" default="true"
+       doc="add this drone's group to diagnostic_aggregator (launch/diagnostics.launch) once it runs"/>
 
   <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
   <env name="OPENBLAS_NUM_THREADS" value="$(optenv OPENBLAS_NUM_THREADS 1)"/>
@@ -33,6 +35,11 @@
     <param name="blob_det/mrs_profile" value="$(arg mrs_profile)" type="str"/>
     <param name="sens_fuse/mrs_profile" value="$(arg mrs_profile)" type="str"/>
     <param name="motion_optimizer/mrs_profile" value="$(arg mrs_profile)" type="str"/>
+
+    <node if="$(arg diagnostics)" pkg="diagnostic_aggregator" type="add_analyzers" name="diagnostics_group"
+          output="log">
+      <rosparam command="load" file="$(find perception_formation)/config/diagnostics_uav.yaml" subst_value="true"/>
+    </node>
 
     <node unless="$(arg standalone)" pkg="perception_formation" type="nodelet_manager" name="pf_manager"
           output="screen" required="$(arg required)" respawn="$(arg respawn)">

@@ -105,6 +105,13 @@ def test_in_the_simulation_only_the_simulator_is_required():
         return {node.namespace + node.name: node.required for node in config.nodes}
 
     sim = required("simulation.launch", ["uav_names:=[uav1, uav2]"])
-    assert sim == {"/stub_sim": True, "/uav1/pf_manager": False, "/uav2/pf_manager": False}
+    assert sim == {
+        "/stub_sim": True,
+        "/uav1/pf_manager": False,
+        "/uav2/pf_manager": False,
+        "/diagnostic_aggregator": False,
+        "/uav1/diagnostics_group": False,
+        "/uav2/diagnostics_group": False,
+    }
     assert set(required("simulation.launch", ["uav_names:=[uav1]", "standalone:=true"]).values()) == {True, False}
-    assert required("uav.launch", ["UAV_NAME:=uav1"]) == {"/uav1/pf_manager": True}
+    assert required("uav.launch", ["UAV_NAME:=uav1"]) == {"/uav1/pf_manager": True, "/uav1/diagnostics_group": False}

@@ -70,6 +70,9 @@ windows:
   - perception_formation:
       panes:
         - pf_wait_for_topic /$UAV_NAME/<%= odom %>; roslaunch perception_formation uav.launch UAV_NAME:=$UAV_NAME RUN_TYPE:=uav uav_names:="$PF_UAV_LIST" mrs_profile:=<%= profile %><%= custom.empty? ? "" : " custom_config:=#{custom}" %>
+  - diagnostics:
+      panes:
+        - pf_wait_for_ros; roslaunch perception_formation diagnostics.launch
   - commander:
       panes:
         - pf_wait_for_ros; ROS_NAMESPACE=$UAV_NAME rosrun perception_formation mode_commander _uav_names:="$PF_UAV_LIST" --wait 120

@@ -29,6 +29,7 @@ class JumpConfirmingGate:
         self.chi2 = float(chi2)
         self.confirm_count = int(confirm_count)
         self._streak = []  # out-of-gate measurements (z, R) that agree with each other
+        self.last_distance = None  # squared Mahalanobis distance of the last test (NIS: a NEES proxy, diagnostics)
 
     def reset(self):
         self._streak = []
@@ -44,7 +45,8 @@ class JumpConfirmingGate:
     def test(self, z, predicted, S, R):
         """Decide on measurement z (3,) of covariance R against the prediction (3,) with innovation covariance S."""
         z = np.asarray(z, dtype=float)
-        if mahalanobis_squared(z - predicted, S) <= self.chi2:
+        self.last_distance = mahalanobis_squared(z - predicted, S)
+        if self.last_distance <= self.chi2:
             self._streak = []
             return ACCEPT
         if self._streak:

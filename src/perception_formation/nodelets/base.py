@@ -95,6 +95,11 @@ def bounded_callback(msg_class, callback, max_items, drop):
     return raw
 
 
+def _ros_time():
+    """rospy.get_time(), 0 before the node has a clock (tests that build a component without a node)."""
+    return rospy.get_time() if rospy.rostime.is_rostime_initialized() else 0.0
+
+
 def _lookup(full):
     return (True, rospy.get_param(full)) if rospy.has_param(full) else (False, None)
 
@@ -110,6 +115,7 @@ class Component:
         self.namespace = rospy.names.namespace(self.name)
         self.is_initialized = False
         self.lock = threading.RLock()
+        self.last_problem = None  # (ROS time, text) of the last warning or failure, for the diagnostics
 
     # -- names -------------------------------------------------------------------------------------------------
     def private(self, relative):
@@ -124,11 +130,18 @@ class Component:
 
     # -- fail-safe ---------------------------------------------------------------------------------------------
     def guarded(self, callback, what, on_error=None, on_success=None):
-        """guarded(callback, what) logged under this component's name."""
-        return guarded(callback, what, self.name, on_error, on_success)
+        """guarded(callback, what) logged under this component's name; a failure is the last problem."""
+
+        def noted(err, text):
+            self.last_problem = (_ros_time(), "%s failed: %s" % (what, text))
+            if on_error is not None:
+                on_error(err, text)
+
+        return guarded(callback, what, self.name, noted, on_success)
 
     def warn(self, key, text):
-        """A warning throttled per (component, key)."""
+        """A warning throttled per (component, key); also when throttled, it is the last problem."""
+        self.last_problem = (_ros_time(), text)
         if _THROTTLE((self.name, key)):
             rospy.logwarn("[%s] %s" % (self.name, text))
 

@@ -18,6 +18,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from perception_formation.msg import Detection, DetectionArray
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.nodelets.diagnostics import Diagnostics, Timed, Window, blob_det_report
 from perception_formation.params import Param, Rule, at_least, non_empty, nonnegative, positive, within
 from perception_formation.perception.blob_detector import RETRIEVAL_MODES, BlobDetector, to_bgr
 from perception_formation.perception.blob_locator import BlobLocator
@@ -172,6 +173,8 @@ class BlobDet(Component):
         self.sub_depth = message_filters.Subscriber(self.depth_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sync = message_filters.ApproximateTimeSynchronizer([self.sub_image, self.sub_depth], 10, self.sync_slop)
         self.sync.registerCallback(self.guarded(self.on_rgbd, "RGB-D frame callback"))
+        self.diagnostic_frames = Window()  # frames and their processing times since the last diagnostics report
+        self.diagnostics = Diagnostics(self, blob_det_report)
         rospy.loginfo(
             "[%s] colours %s (set %s), world frame %s, camera %s",
             self.name,
@@ -183,6 +186,7 @@ class BlobDet(Component):
         self.is_initialized = True
 
     def shutdown(self):
+        self.diagnostics.shutdown()
         for sub in (self.sub_info, self.sub_image.sub, self.sub_depth.sub):
             sub.unregister()
         self.pub_detections.unregister()
@@ -214,6 +218,10 @@ class BlobDet(Component):
     def on_rgbd(self, rgb_msg, depth_msg):
         if not self.is_initialized:
             return
+        with Timed(self.diagnostic_frames):
+            self._on_rgbd(rgb_msg, depth_msg)
+
+    def _on_rgbd(self, rgb_msg, depth_msg):
         with self.lock:
             camera, info_frame = self.camera, self.camera_frame
             self.frames_seen += 1

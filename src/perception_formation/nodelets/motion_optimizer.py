@@ -40,6 +40,7 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.diagnostics import Diagnostics, motion_optimizer_report
 from perception_formation.nodelets.motion_commands import MotionCommands
 from perception_formation.nodelets.motion_failsafe import MotionFailsafe
 from perception_formation.nodelets.motion_messages import claim_message, cost_message, state_message, with_reference
@@ -86,6 +87,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.last_result = None
         self.last_reference = None
         self._published_key = None
+        self.references_sent, self.last_filter_reason, self.diagnostic_refused = 0, "", 0  # for the diagnostics
 
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
@@ -126,11 +128,14 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         ]
         self._advertise_commands()
         self._publish_state()
+        self.diagnostics = Diagnostics(self, motion_optimizer_report)
         self.is_initialized = True
 
     def shutdown(self):
         for timer in getattr(self, "timers", []):
             timer.shutdown()
+        if getattr(self, "diagnostics", None) is not None:
+            self.diagnostics.shutdown()
         if getattr(self, "sender", None) is not None:
             self.sender.stop()
 
@@ -248,6 +253,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
                 return
             self.last_result = result
             if result.filter_reason:
+                self.last_filter_reason = result.filter_reason
                 rospy.logwarn_throttle(_WARN, "[%s] safety filter: %s" % (self.name, result.filter_reason))
             if result.lost_neighbours:
                 rospy.logwarn_throttle(
@@ -283,6 +289,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             self._publish_state()
 
     def _send_reference(self, position, heading, decision_stamp):
+        self.references_sent += 1
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
         # The record copy is stamped with the newest measurement behind the goal (0 without one), so that
         # receive time minus stamp is the end-to-end latency from the camera image to this reference.

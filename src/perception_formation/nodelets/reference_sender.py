@@ -25,6 +25,7 @@ class ReferenceSender:
         self.timeout = timeout
         self.log_name = log_name
         self.accepted = False
+        self.refused = 0  # requests the control manager refused or that failed (diagnostics)
         self._pending = None
         self._proxy = None
         self._busy_since = None
@@ -85,11 +86,13 @@ class ReferenceSender:
             response = proxy(request)
             self.accepted = bool(response.success)
             if not response.success:
+                self.refused += 1
                 rospy.logwarn_throttle(
                     _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
                 )
         except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
             self.accepted = False
+            self.refused += 1
             rospy.logwarn_throttle(
                 _WARN, "[%s] calling %s failed (retrying next tick): %s" % (self.log_name, self.service_name, err)
             )

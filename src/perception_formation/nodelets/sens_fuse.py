@@ -25,6 +25,7 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.diagnostics import Diagnostics, sens_fuse_report
 from perception_formation.params import Param, Rule, at_least, nonnegative, one_of, positive
 
 
@@ -138,6 +139,8 @@ class SensFuse(Component):
             max_items=self.bounds.max_objects,
         )
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
+        self.heard, self.diagnostic_rejected = {}, 0  # neighbour -> ROS time of its last estimate; for diagnostics
+        self.diagnostics = Diagnostics(self, sens_fuse_report)
         rospy.loginfo(
             "[%s] mode %s, averaging %s, drones %s, world frame %s",
             self.name,
@@ -150,6 +153,7 @@ class SensFuse(Component):
 
     def shutdown(self):
         self.timer.shutdown()
+        self.diagnostics.shutdown()
         for sub in self.subs:
             sub.unregister()
         self.srv_clear.shutdown()
@@ -195,6 +199,7 @@ class SensFuse(Component):
         if msg.uav_name != other:
             self.drop(topic, "uav_name %r is not %s" % (msg.uav_name, other))
             return
+        self.heard[other] = rospy.get_time()
         if not msg.valid:
             return
         if not self.is_world_frame(msg.header.frame_id):

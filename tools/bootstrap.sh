@@ -87,8 +87,8 @@ fi
 
 # Rebuild only when something that the build reads changed (Python sources are used in place by devel space).
 stamp_file="$ws/.pf_build_stamp"
-stamp=$(cd "$repo" && { ls . scripts msg srv test/integration compat/mrs_msgs/msg compat/mrs_msgs/srv 2>/dev/null;
-  cat CMakeLists.txt package.xml setup.py compat/mrs_msgs/CMakeLists.txt compat/mrs_msgs/package.xml msg/* srv/* \
+stamp=$(cd "$repo" && { ls . scripts msg srv cfg test/integration compat/mrs_msgs/msg compat/mrs_msgs/srv 2>/dev/null;
+  cat CMakeLists.txt package.xml setup.py compat/mrs_msgs/CMakeLists.txt compat/mrs_msgs/package.xml msg/* srv/* cfg/* \
       compat/mrs_msgs/msg/* compat/mrs_msgs/srv/*; echo "$ws"; } | md5sum | cut -d' ' -f1)
 if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && [ -f "$ws/devel/setup.bash" ]; then
   log "workspace up to date: $ws"

@@ -133,6 +133,19 @@ class CentroidFusion:
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
 
+    def retune(self, config):
+        """Apply a FusionConfig's in-flight tunables (gate, timeouts, noises, averaging) and keep the estimate, the
+        map and the neighbours; ValueError, and nothing changed, when a part refuses the config."""
+        CentroidFusion(self.filter.own_name, self.filter.uav_names, config)  # every part's checks, on a copy
+        f = self.filter
+        f.averaging, f.neighbour_timeout = config.averaging, float(config.neighbour_timeout)
+        f.max_extrapolation = float(config.max_extrapolation)
+        f.kf.q = float(config.q)
+        f.kf.Q = f.kf.q * np.eye(6)
+        f.gate = JumpConfirmingGate(config.gate_chi2, config.confirm_count)
+        self.map.gate_chi2 = float(config.gate_chi2)
+        self.config = config
+
     @property
     def extra_noise(self):
         """The variance [m^2] the mode adds (times I3) to its measurement's covariance: the frame centroid's

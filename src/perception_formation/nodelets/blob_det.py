@@ -19,6 +19,7 @@ from perception_formation.msg import Detection, DetectionArray
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.nodelets.diagnostics import Diagnostics, Timed, Window, blob_det_report
+from perception_formation.nodelets.reconfigure import blob_det_server
 from perception_formation.params import Param, Rule, at_least, non_empty, nonnegative, positive, within
 from perception_formation.perception.blob_detector import RETRIEVAL_MODES, BlobDetector, to_bgr
 from perception_formation.perception.blob_locator import BlobLocator
@@ -137,26 +138,15 @@ class BlobDet(Component):
     def initialize(self):
         self.load_identity()
         v = self.params(PARAMS)
-        colors = dict(DEFAULT_COLORS)  # a user file may override single colours; the others keep the defaults
-        colors.update(v["colors"])
-        try:
-            selected = select_color_set(v["color_set"], v["color_sets"], colors)
-        except ValueError as err:
-            raise ParamError("parameter %s = %r is refused: %s" % (self.private("color_set"), v["color_set"], err))
+        self.locator = self.build_locator(v)
         self.sync_slop = v["sync_slop"]
         self.skip_first_frames = v["skip_first_frames"]
         self.tf_timeout = v["tf_timeout"]
-        self.noise = {key: v[key] for key in ("pixel_sigma", "depth_sigma0", "depth_sigma_k", "min_depth", "max_depth")}
+        self.noise = self.camera_noise(v)
         self.image_topic = self.relative(v["camera/image_topic"])
         self.depth_topic = self.relative(v["camera/depth_topic"])
         self.info_topic = self.relative(v["camera/info_topic"])
         self.bounds = self.load_input_bounds()
-        color_set = v["color_set"]
-
-        detector = BlobDetector(
-            selected, min_area=v["min_blob_area"], morphology=v["morphology"], retrieval=v["contour_retrieval"]
-        )
-        self.locator = BlobLocator(detector, min_valid_fraction=v["min_depth_fraction"])
         self.camera = None  # RGBDCamera of the last valid camera_info, guarded by self.lock
         self._camera_key = None
         self.camera_frame = ""
@@ -175,18 +165,38 @@ class BlobDet(Component):
         self.sync.registerCallback(self.guarded(self.on_rgbd, "RGB-D frame callback"))
         self.diagnostic_frames = Window()  # frames and their processing times since the last diagnostics report
         self.diagnostics = Diagnostics(self, blob_det_report)
+        self.reconfigure = blob_det_server(self, PARAMS, v)
         rospy.loginfo(
             "[%s] colours %s (set %s), world frame %s, camera %s",
             self.name,
-            ", ".join(c.name for c in selected),
-            color_set,
+            ", ".join(c.name for c in self.locator.detector.colors),
+            v["color_set"],
             self.world_frame,
             self.image_topic,
         )
         self.is_initialized = True
 
+    def build_locator(self, v):
+        """The BlobLocator of the loaded parameter values `v` (start-up and reconfigure); ParamError if refused."""
+        colors = dict(DEFAULT_COLORS)  # a user file may override single colours; the others keep the defaults
+        colors.update(v["colors"])
+        try:
+            selected = select_color_set(v["color_set"], v["color_sets"], colors)
+        except ValueError as err:
+            raise ParamError("parameter %s = %r is refused: %s" % (self.private("color_set"), v["color_set"], err))
+        detector = BlobDetector(
+            selected, min_area=v["min_blob_area"], morphology=v["morphology"], retrieval=v["contour_retrieval"]
+        )
+        return BlobLocator(detector, min_valid_fraction=v["min_depth_fraction"])
+
+    @staticmethod
+    def camera_noise(v):
+        """The RGBDCamera noise model's and depth window's arguments of the loaded values `v`."""
+        return {key: v[key] for key in ("pixel_sigma", "depth_sigma0", "depth_sigma_k", "min_depth", "max_depth")}
+
     def shutdown(self):
         self.diagnostics.shutdown()
+        self.reconfigure.shutdown()
         for sub in (self.sub_info, self.sub_image.sub, self.sub_depth.sub):
             sub.unregister()
         self.pub_detections.unregister()

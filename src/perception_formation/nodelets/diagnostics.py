@@ -72,6 +72,9 @@ class Diagnostics:
         """The DiagnosticStatus of now (also what the tests check)."""
         elapsed, self.last = max(now - self.last, 1e-9), now
         level, message, values = self.report(self.component, now, elapsed)
+        reconfigure = getattr(self.component, "reconfigure", None)  # nodelets/reconfigure.py
+        if reconfigure is not None and reconfigure.last:
+            values.append(("last reconfigure", reconfigure.last))
         status = DiagnosticStatus(level=level, name=self.status_name, message=message)
         status.hardware_id = self.component.uav_name
         status.values = [KeyValue(key=k, value=_text(v)) for k, v in values]

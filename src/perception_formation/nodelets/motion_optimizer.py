@@ -46,6 +46,7 @@ from perception_formation.nodelets.motion_failsafe import MotionFailsafe
 from perception_formation.nodelets.motion_messages import claim_message, cost_message, state_message, with_reference
 from perception_formation.nodelets.motion_optimizer_params import PARAMS, build_controller
 from perception_formation.nodelets.neighbour_claims import NeighbourClaims
+from perception_formation.nodelets.reconfigure import motion_optimizer_server
 from perception_formation.nodelets.reference_sender import ReferenceSender
 
 _WARN = 5.0
@@ -62,6 +63,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.uav_names = sorted(self.load_team())
         self.odometry_topic = self.relative(mrs_profile.profile(self.mrs_profile).odometry_topic)
         values = self.params(PARAMS)
+        self.param_values = values
         self.control_rate = values["rate/control"]
         self.state_rate = values["rate/state"]
         self.reference_output = values["reference_output"]
@@ -129,13 +131,15 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self._advertise_commands()
         self._publish_state()
         self.diagnostics = Diagnostics(self, motion_optimizer_report)
+        self.reconfigure = motion_optimizer_server(self, PARAMS, self.param_values)
         self.is_initialized = True
 
     def shutdown(self):
         for timer in getattr(self, "timers", []):
             timer.shutdown()
-        if getattr(self, "diagnostics", None) is not None:
-            self.diagnostics.shutdown()
+        for part in (getattr(self, "diagnostics", None), getattr(self, "reconfigure", None)):
+            if part is not None:
+                part.shutdown()
         if getattr(self, "sender", None) is not None:
             self.sender.stop()
 

@@ -26,6 +26,7 @@ from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.nodelets.diagnostics import Diagnostics, sens_fuse_report
+from perception_formation.nodelets.reconfigure import sens_fuse_server
 from perception_formation.params import Param, Rule, at_least, nonnegative, one_of, positive
 
 
@@ -109,11 +110,7 @@ class SensFuse(Component):
         self.bounds = self.load_input_bounds(
             max_future=v["input/max_future"], max_age=v["input/max_age"], max_object_height=v["max_object_height"]
         )
-        config = FusionConfig(
-            max_extrapolation=self.ageing_timeout,
-            bounds=self.bounds,
-            **{f: v[name] for name, f in CONFIG_FIELDS.items()},
-        )
+        config = self.fusion_config(v)
         mode, averaging = config.mode, config.averaging
         self.rate = v["rate/publish"]
         self.marker_scale = confidence_scale(v["marker_confidence"])
@@ -141,6 +138,7 @@ class SensFuse(Component):
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
         self.heard, self.diagnostic_rejected = {}, 0  # neighbour -> ROS time of its last estimate; for diagnostics
         self.diagnostics = Diagnostics(self, sens_fuse_report)
+        self.reconfigure = sens_fuse_server(self, PARAMS, v)
         rospy.loginfo(
             "[%s] mode %s, averaging %s, drones %s, world frame %s",
             self.name,
@@ -154,6 +152,7 @@ class SensFuse(Component):
     def shutdown(self):
         self.timer.shutdown()
         self.diagnostics.shutdown()
+        self.reconfigure.shutdown()
         for sub in self.subs:
             sub.unregister()
         self.srv_clear.shutdown()
@@ -161,6 +160,14 @@ class SensFuse(Component):
             pub.unregister()
 
     # -- helpers -----------------------------------------------------------------------------------------------
+    def fusion_config(self, v):
+        """The FusionConfig of the loaded parameter values `v` (start-up and reconfigure)."""
+        return FusionConfig(
+            max_extrapolation=v["ageing_timeout"],
+            bounds=self.bounds,
+            **{f: v[name] for name, f in CONFIG_FIELDS.items()},
+        )
+
     def _check_clock(self):
         """Reset on a clock jump backwards; call with the lock held. `now` is read here, under the lock: read
         before waiting for it, it would lag behind the time a callback that held the lock already saw."""

@@ -1,4 +1,5 @@
-# Real drones (MRS 1.5 RUN_TYPE=realworld). The RealSense of the original field setup publishes under down_rgbd.
+# Real drones (MRS 1.5 RUN_TYPE=realworld). The RealSense publishes under down_rgbd
+# (the camera of config/camera_mount.yaml, which the field session starts).
 # The safety area MUST be set to the flying field's (copy it from the MRS world file); this one is deliberately small.
 blob_det:
   camera:

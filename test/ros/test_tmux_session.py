@@ -232,12 +232,30 @@ def test_uav_session_needs_uav_name_in_the_team():
 
 
 def test_field_sessions_render_for_both_profiles():
-    for profile, core in (("1.0", "mrs_uav_general core.launch"), ("1.5", "mrs_uav_core core.launch")):
-        out = _render("uav", UAV_NAME="uav2", PF_UAV_NAMES="uav1 uav2 uav3", PF_MRS_PROFILE=profile).stdout
+    mrs_env = dict(UAV_TYPE="x500", WORLD_NAME="field")  # what a drone's ~/.bashrc sets (1.5 needs them)
+    for profile, core, run_type in (
+        ("1.0", "mrs_uav_general core.launch", "uav"),
+        ("1.5", "mrs_uav_core core.launch", "realworld"),
+    ):
+        out = _render("uav", UAV_NAME="uav2", PF_UAV_NAMES="uav1 uav2 uav3", PF_MRS_PROFILE=profile, **mrs_env).stdout
         assert core.replace(" ", "\\ ") in out, out
-        for window in ("roscore", "nimbro", "sensors", "core", "perception_formation", "commander", "rosbag"):
+        for window in ("roscore", "nimbro", "sensors", "core", "camera", "perception_formation", "commander", "rosbag"):
             assert "-n %s" % window in out
-        assert "RUN_TYPE:\\=uav" in out and 'uav_names:\\=\\"\\$PF_UAV_LIST\\"' in out
+        assert "export\\ RUN_TYPE\\=%s\\;" % run_type in out
+        assert "RUN_TYPE:\\=\\$RUN_TYPE" in out and 'uav_names:\\=\\"\\$PF_UAV_LIST\\"' in out
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("PLATFORM_CONFIG", "WORLD_CONFIG", "UAV_TYPE", "WORLD_NAME")
+    }
+    refused = subprocess.run(
+        ["tmuxinator", "debug", "-p", "session.yml"],
+        cwd=os.path.join(TMUX_DIR, "uav"),
+        env=dict(env, UAV_NAME="uav2", PF_UAV_NAMES="uav1 uav2", PF_MRS_PROFILE="1.5"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        timeout=30,
+    ).stdout
+    assert "PLATFORM_CONFIG is not set and neither is UAV_TYPE" in refused, refused
     station = _render("commander", PF_UAV_NAMES="uav1 uav2").stdout
     assert "mode_commander" in station and "run_nimbro.py" in station
 

@@ -9,6 +9,9 @@ add_message_files(FILES
   Float64Stamped.msg
   PoseWithCovarianceIdentified.msg
   PoseWithCovarianceArrayStamped.msg
+  TrackerStatus.msg
+  ControllerStatus.msg
+  ControlManagerDiagnostics.msg
 )
 add_service_files(FILES
   ReferenceStampedSrv.srv

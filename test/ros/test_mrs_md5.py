@@ -4,13 +4,17 @@ import importlib
 
 import pytest
 
-# Values from shared/reference/mrs_interfaces.md §1.1 (computed there with genmsg from the MRS sources).
+# Values from shared/reference/mrs_interfaces.md §1.1-1.4 (computed there with genmsg from the MRS sources).
 MRS_MD5 = {
     "msg/Reference": "b7529b96025c54855f296c4413ac7578",
     "msg/ReferenceStamped": "3e37cd4d360107bbe8b9682f8ebc4650",
     "msg/Float64Stamped": "d053817de0764f9ee90dbc89c4cdd751",
     "msg/PoseWithCovarianceIdentified": "dcebff621732fb590dbf67c491184e03",
     "msg/PoseWithCovarianceArrayStamped": "3dc32bc5b82667712bb3f8fdf00477a4",
+    # §1.4: the 1.0.2-1.0.4 diagnostics (a 1.5 control manager publishes other md5s; this package speaks 1.0.4)
+    "msg/ControlManagerDiagnostics": "739e0d9e7c44e1a1b9b450d58889c80b",
+    "msg/TrackerStatus": "7b7beb41d4138c0f4dea92d6c49a50c5",
+    "msg/ControllerStatus": "2c5cfb0a2565df41de6873994aee57d2",
     "srv/ReferenceStampedSrv": "28cdbf41a017795fe55f4fe1bc97170e",
     "srv/ReferenceSrv": "d2bd04078f0e6934b3b579215143a7f4",
     "srv/Vec4": "023f7b397f1175bc8ddb57928281c1d4",

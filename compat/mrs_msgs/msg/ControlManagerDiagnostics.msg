@@ -1,0 +1,13 @@
+time stamp
+string uav_name
+bool motors
+bool flying_normally
+bool rc_mode
+string active_tracker
+mrs_msgs/TrackerStatus tracker_status
+string active_controller
+mrs_msgs/ControllerStatus controller_status
+string[] available_controllers
+string[] available_trackers
+bool[] human_switchable_controllers
+bool[] human_switchable_trackers

@@ -1,0 +1,7 @@
+bool active
+bool callbacks_enabled
+bool have_goal
+bool tracking_trajectory
+int32 trajectory_length
+int32 trajectory_idx
+mrs_msgs/ReferenceStamped trajectory_reference

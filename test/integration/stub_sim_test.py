@@ -9,9 +9,11 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvRequest, Vec4
+from mrs_msgs.msg import ControlManagerDiagnostics
+from mrs_msgs.srv import ReferenceStampedSrv, ReferenceStampedSrvRequest, String, Vec4
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import String as StringMsg
 from std_srvs.srv import Trigger
 
 from perception_formation.sim.flight import CONSTRAINTS, TAKEOFF_HEIGHT, predicted_travel_time
@@ -63,6 +65,49 @@ class StubSimTest(unittest.TestCase):
         req.reference.position.x, req.reference.position.y, req.reference.position.z = x, y, z
         req.reference.heading = heading
         return call(req)
+
+    @classmethod
+    def _on_diagnostics(cls, msg, uav):
+        with cls.lock:
+            cls.diagnostics.setdefault(uav, []).append((rospy.get_time(), msg))
+
+    def _latest_diagnostics(self, uav):
+        with self.lock:
+            return self.diagnostics[uav][-1][1] if self.diagnostics.get(uav) else None
+
+    def test_0_control_manager_diagnostics(self):
+        """10 Hz ControlManagerDiagnostics (1.0.4 md5) saying flying_normally and the tracker, a tracker switch, and
+        the last refusal on the stub's own topic."""
+        self.__class__.diagnostics = {}
+        subs = [
+            rospy.Subscriber(
+                "/%s/control_manager/diagnostics" % u, ControlManagerDiagnostics, self._on_diagnostics, callback_args=u
+            )
+            for u in UAVS
+        ]
+        refusals = []
+        refusal_sub = rospy.Subscriber("/stub_sim/uav3/last_refusal", StringMsg, lambda m: refusals.append(m.data))
+        self.assertEqual(ControlManagerDiagnostics._md5sum, "739e0d9e7c44e1a1b9b450d58889c80b")
+        uav = "uav3"
+        self.assertTrue(_wait_until(lambda: self._latest_diagnostics(uav) is not None, 5.0))
+        _wait_until(lambda: False, 2.0)
+        with self.lock:
+            stamps = [t for t, _ in self.diagnostics[uav]]
+        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        self.assertAlmostEqual(rate, 10.0, delta=1.5)
+        first = self._latest_diagnostics(uav)
+        self.assertEqual((first.uav_name, first.flying_normally, first.active_tracker), (uav, False, "NullTracker"))
+        refused = self._reference(uav, "", 1.0, 1.0, 3.0)
+        self.assertTrue(_wait_until(lambda: refusals and refusals[-1] == refused.message, 2.0), refusals)
+        self.assertTrue(rospy.ServiceProxy("/%s/uav_manager/takeoff" % uav, Trigger)().success)
+        self.assertTrue(_wait_until(lambda: self._latest_diagnostics(uav).flying_normally, 10.0))
+        self.assertEqual(self._latest_diagnostics(uav).active_tracker, "MpcTracker")
+        switch = rospy.ServiceProxy("/%s/control_manager/switch_tracker" % uav, String)(value="LineTracker")
+        self.assertTrue(switch.success, switch.message)
+        self.assertTrue(_wait_until(lambda: self._latest_diagnostics(uav).active_tracker == "LineTracker", 1.0))
+        self.assertTrue(rospy.ServiceProxy("/%s/control_manager/switch_tracker" % uav, String)("MpcTracker").success)
+        for sub in subs + [refusal_sub]:
+            sub.unregister()
 
     def test_1_takeoff_reference_hover_and_refusals(self):
         uav = "uav1"

@@ -30,7 +30,7 @@ from perception_formation.nodelets.sim_camera import (
     load_world_param,
     optical_frame,
 )
-from perception_formation.nodelets.sim_control import advertise_control
+from perception_formation.nodelets.sim_control import DIAGNOSTICS_RATE, DiagnosticsWire, advertise_control
 from perception_formation.nodelets.sim_truth import SimTruth, quaternion
 from perception_formation.sim.flight import CONSTRAINTS
 from perception_formation.sim.simulation import Faults, Simulation
@@ -188,6 +188,7 @@ class StubSim(Component):
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self.truth = SimTruth(self.private, self.sim, self.world, self.sensor, self.origin_frame, self.wires)
         self.truth.publish_world(self._stamp(0.0))
+        self.diagnostics = [DiagnosticsWire(self, n) for n in uav_names]
         self._services, self._subscribers = [], []
         for name in uav_names:
             services, subscriber = advertise_control(self, name)
@@ -268,7 +269,11 @@ class StubSim(Component):
                 )
                 for d in self.sim.drones
             ]
+            diagnostics_due = self.sim.steps % int(round(PHYSICS_RATE / DIAGNOSTICS_RATE)) == 0
+            statuses = [self.sim.control_status(w.name) for w in self.diagnostics] if diagnostics_due else ()
         stamp = self._stamp(sim_time)
+        for wire, status in zip(self.diagnostics, statuses):
+            wire.publish(stamp, status)
         self._publish_clock(stamp)
         self._publish_tf(stamp, self._publish_odometry(stamp, states))
         if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:

@@ -4,8 +4,12 @@
 values, frame transformation, safety area for the point and for the path to it, active tracker) and returns
 (success, message, goal) with MRS-like texts; only a successful answer gives the goal the tracker should fly to.
 `hover` is MRS `control_manager/hover` (std_srvs/Trigger): the active tracker stops where it is.
+`switch_tracker` is MRS `control_manager/switch_tracker` (mrs_msgs/String) between the trackers a flying drone can
+use, and `status` is what MRS publishes on `control_manager/diagnostics` (ControlManagerDiagnostics 1.0.4) plus the
+last refusal, which MRS only says in the refused answer.
 """
 
+import collections
 import math
 
 import numpy as np
@@ -21,6 +25,16 @@ MSG_PATH_OUTSIDE = "failed to set the reference, the path is going outside the s
 MSG_NOT_FLYING = "not flying"
 MSG_HOVERING = "hover initiated"
 
+#: The trackers a flying drone can be switched to (MRS 1.0 trackers.yaml); MpcTracker is the one after takeoff.
+FLIGHT_TRACKERS = ("MpcTracker", "LineTracker", "SpeedTracker")
+AVAILABLE_TRACKERS = ("NullTracker", "LandoffTracker") + FLIGHT_TRACKERS
+CONTROLLER = "Se3Controller"
+
+#: What control_manager/diagnostics says of one drone, plus the last refused command ("" = none yet).
+ControlStatus = collections.namedtuple(
+    "ControlStatus", "motors flying_normally active_tracker have_goal active_controller last_refusal"
+)
+
 #: Spacing [m] of the samples on the path from the last command to a new reference (safety-area check).
 PATH_CHECK_STEP = 0.25
 
@@ -29,10 +43,11 @@ def tracker_refusal(tracker, function="setReference()"):
     return "the tracker '%s' does not implement the '%s' function!" % (tracker, function)
 
 
-def active_tracker(state):
-    """Name of the tracker the MRS control manager would have active in a flight state."""
+def active_tracker(state, flight_tracker="MpcTracker"):
+    """Name of the tracker the MRS control manager would have active in a flight state (`flight_tracker`: the one
+    switched to while flying)."""
     if state == FLYING:
-        return "MpcTracker"
+        return flight_tracker
     if state in (TAKING_OFF, LANDING):
         return "LandoffTracker"
     return "NullTracker"
@@ -47,6 +62,8 @@ class ControlInterface:
         self.profile = profile
         self.safety_area = safety_area
         self.local_origin = np.array(local_origin, dtype=float)
+        self.flight_tracker = "MpcTracker"
+        self.last_refusal = ""
 
     def resolve_frame(self, frame_id):
         """The frame with the drone prefix MRS adds to unprefixed names ("" = the control frame)."""
@@ -89,6 +106,37 @@ class ControlInterface:
         if state != FLYING:
             return False, tracker_refusal(active_tracker(state)), None, None
         return True, MSG_REFERENCE_SET, goal, goal_heading
+
+    def answered(self, ok, message):
+        """Remember a refused command's message (status().last_refusal); returns (ok, message)."""
+        if not ok:
+            self.last_refusal = message
+        return ok, message
+
+    def switch_tracker(self, state, name):
+        """MRS switch_tracker: (success, message). Only a flying drone switches, and only to a flight tracker."""
+        if name not in AVAILABLE_TRACKERS:
+            return False, "the tracker '%s' does not exist" % name
+        if state != FLYING:
+            return False, "can not switch the tracker, not flying"
+        if name not in FLIGHT_TRACKERS:
+            return False, "the tracker '%s' can not be switched to in flight" % name
+        self.flight_tracker = name
+        return True, "switched to %s" % name
+
+    def status(self, state, have_goal):
+        """ControlStatus in a flight state; after landing the next takeoff starts with MpcTracker again."""
+        if state != FLYING:
+            self.flight_tracker = "MpcTracker"
+        airborne = state in (TAKING_OFF, FLYING, LANDING)
+        return ControlStatus(
+            motors=airborne,
+            flying_normally=state == FLYING,
+            active_tracker=active_tracker(state, self.flight_tracker),
+            have_goal=bool(have_goal) and airborne,
+            active_controller=CONTROLLER,
+            last_refusal=self.last_refusal,
+        )
 
     def goto_relative(self, state, offset, last_command, last_heading, body_heading):
         """MRS goto_relative: the offset is added to the last tracker command; refused when not flying."""

@@ -183,7 +183,7 @@ class Simulation:
         )
         if ok:
             body.set_reference(goal, goal_heading)
-        return ok, msg
+        return drone.control.answered(ok, msg)
 
     def goto(self, name, goal):
         """control_manager/goto: [x, y, z, heading] in the control frame."""
@@ -198,7 +198,7 @@ class Simulation:
         )
         if ok:
             body.set_reference(goal, goal_heading)
-        return ok, msg
+        return drone.control.answered(ok, msg)
 
     def hover(self, name):
         """control_manager/hover: stop at the current tracker position; (success, message)."""
@@ -206,18 +206,33 @@ class Simulation:
         ok, msg, goal, heading = self.by_name[name].control.hover(body.state, body.position, body.heading)
         if ok:
             body.set_reference(goal, heading)
-        return ok, msg
+        return self.by_name[name].control.answered(ok, msg)
+
+    def switch_tracker(self, name, tracker):
+        """control_manager/switch_tracker: (success, message)."""
+        control = self.by_name[name].control
+        return control.answered(*control.switch_tracker(self.by_name[name].body.state, tracker))
+
+    def control_status(self, name):
+        """What drone `name`'s control_manager/diagnostics says now (control_interface.ControlStatus), or None for
+        a failed drone, whose autopilot is silent."""
+        drone = self.by_name[name]
+        if drone.failed:
+            return None
+        body = drone.body
+        moving = float(np.linalg.norm(body.goal - body.position)) > 0.05 or float(np.linalg.norm(body.velocity)) > 0.05
+        return drone.control.status(body.state, moving)
 
     def takeoff(self, name):
         body = self.by_name[name].body
         ok, msg = ci.takeoff_answer(body.state)
         if ok:
             body.takeoff()
-        return ok, msg
+        return self.by_name[name].control.answered(ok, msg)
 
     def land(self, name):
         body = self.by_name[name].body
         ok, msg = ci.land_answer(body.state)
         if ok:
             body.land()
-        return ok, msg
+        return self.by_name[name].control.answered(ok, msg)

@@ -8,4 +8,10 @@ noise:
   depth_sigma_k: 0.002
   missing_depth_fraction: 0.01  # share of depth pixels without data (0)
 wind: {sigma: 0.0, tau: 2.0}    # [m], [s] wind-like position disturbance (off)
+# Localisation error of every drone (sim/localisation.py; seeded by the seed): odometry and tf carry it, the cameras
+# render from the true pose. GPS between drones: offsets of 1-3 m. All 0 = perfect localisation.
+localisation:
+  offset_sigma: 0.0             # [m] per axis, constant horizontal offset (GPS bias)
+  drift_sigma: 0.0              # [m/sqrt(s)] per axis, random-walk drift (std of one second's drift)
+  heading_sigma: 0.0            # [rad] constant heading offset (compass), at most pi/4
 collision_distance: 1.0         # [m] drones closer than this are reported as a collision

@@ -100,3 +100,25 @@ def test_the_command_lines_import_no_ros():
     env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
     proc = subprocess.run([sys.executable, "-c", check], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     assert proc.returncode == 0, proc.stdout.decode()
+
+
+def test_localisation_options_reach_the_simulator_only_when_given():
+    args = parse_args(["--localisation-offset", "1.0", "--localisation-drift", "0.02", "--drone-fail", "uav2:5"])
+    _, configs = launch_configuration(args)
+    assert configs["sim_config"][1] == {
+        "fault/drone_fail_uav": "uav2",
+        "fault/drone_fail_time": 5.0,
+        "localisation/offset_sigma": 1.0,
+        "localisation/drift_sigma": 0.02,
+    }
+    assert "localisation/offset_sigma" not in launch_configuration(parse_args([]))[1]["sim_config"][1]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--localisation-offset", "-1"], ["--localisation-drift", "nan"], ["--localisation-heading", "1.0"]],
+)
+def test_bad_localisation_options_are_refused(argv):
+    with pytest.raises(SystemExit) as exit_info:
+        parse_args(argv)
+    assert exit_info.value.code == 2

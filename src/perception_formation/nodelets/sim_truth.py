@@ -132,7 +132,7 @@ class SimTruth:
         """Every drone's body (grey once failed), name and camera footprint (while its camera runs)."""
         with lock:
             drones = [
-                (d.name, d.body.true_position(), d.body.true_rotation(), d.camera_pose(), d.failed, d.camera_running)
+                (d.name, d.true_position(), d.true_rotation(), d.camera_pose(), d.failed, d.camera_running)
                 for d in self.sim.drones
             ]
         frame = self.frame

@@ -33,7 +33,7 @@ from perception_formation.nodelets.sim_camera import (
 from perception_formation.nodelets.sim_control import DIAGNOSTICS_RATE, DiagnosticsWire, advertise_control
 from perception_formation.nodelets.sim_truth import SimTruth, quaternion
 from perception_formation.sim.flight import CONSTRAINTS
-from perception_formation.sim.simulation import Faults, Simulation
+from perception_formation.sim.simulation import Faults, Localisation, Simulation
 
 PHYSICS_RATE = 100.0
 SLOW_ODOM_RATE = 2.0
@@ -142,6 +142,13 @@ class StubSim(Component):
             drone_fail_uav=self.param("fault/drone_fail_uav", "", **in_fleet),
             drone_fail_time=self.param("fault/drone_fail_time", 0.0, **nonneg),
         )
+        localisation = Localisation(
+            offset_sigma=self.param("localisation/offset_sigma", 0.0, **nonneg),
+            drift_sigma=self.param("localisation/drift_sigma", 0.0, **nonneg),
+            heading_sigma=self.param(
+                "localisation/heading_sigma", 0.0, kind=float, check=lambda v: 0.0 <= v <= 0.785398, why="in [0, pi/4]"
+            ),
+        )
         self.autostart = self.param("autostart", False, kind=bool)
         self.lockstep_cameras = (
             CameraLockstep(uav_names, lockstep_topic, self.lockstep_timeout) if self.lockstep else None
@@ -164,6 +171,7 @@ class StubSim(Component):
             wind_tau,
             collision,
             seed,
+            localisation,
         )
         self.origin_frame = mrs_profile.profile(profile).world_frame
         self.wires = {
@@ -258,15 +266,12 @@ class StubSim(Component):
         with self.lock:
             collisions = self.sim.step()
             sim_time = self.sim.time
-            states = [
-                (
-                    d,
-                    d.body.true_position(),
-                    d.body.true_rotation(),
-                    d.body.true_velocity(),
-                    d.body.heading_rate,
-                    d.failed,
-                )
+            # odometry and tf: what each drone's estimator says; the truth only to the truth topics (metrics, RViz)
+            estimated = [
+                (d, *d.estimated_pose(), d.body.true_velocity(), d.body.heading_rate, d.failed) for d in self.sim.drones
+            ]
+            truth = [
+                (d, d.true_position(), d.true_rotation(), d.body.true_velocity(), d.body.heading_rate, d.failed)
                 for d in self.sim.drones
             ]
             diagnostics_due = self.sim.steps % int(round(PHYSICS_RATE / DIAGNOSTICS_RATE)) == 0
@@ -275,9 +280,9 @@ class StubSim(Component):
         for wire, status in zip(self.diagnostics, statuses):
             wire.publish(stamp, status)
         self._publish_clock(stamp)
-        self._publish_tf(stamp, self._publish_odometry(stamp, states))
+        self._publish_tf(stamp, self._publish_odometry(stamp, estimated))
         if self.sim.steps % int(round(PHYSICS_RATE / GROUND_TRUTH_RATE)) == 0:
-            self.truth.publish_poses(stamp, states)
+            self.truth.publish_poses(stamp, truth)
         markers_due = self.sim.steps % int(round(PHYSICS_RATE / MARKER_RATE)) == 0
         if markers_due and self.truth.markers_pub.get_num_connections() > 0:
             self.truth.publish_markers(stamp, self.lock)
@@ -293,7 +298,7 @@ class StubSim(Component):
             self.clock_pub.publish(Clock(clock=stamp))
 
     def _publish_odometry(self, stamp, states):
-        """Every live drone's odometry (its estimator's output: here the true state); returns its poses."""
+        """Every live drone's odometry (its estimator's output, localisation error included); returns its poses."""
         poses = []
         slow = self.sim.steps % int(round(PHYSICS_RATE / SLOW_ODOM_RATE)) == 0
         for drone, pos, rot, vel, yaw_rate, failed in states:

@@ -11,6 +11,7 @@ import numpy as np
 
 from perception_formation.sim import control_interface as ci
 from perception_formation.sim.flight import CONSTRAINTS, FAILED, LANDED, Multirotor
+from perception_formation.sim.localisation import LocalisationError
 from perception_formation.sim.renderer import CameraPose, Face
 
 #: Camera mount under the fcu [m] (x forward, z up): the downward RGB-D camera sits a little ahead and below.
@@ -51,13 +52,30 @@ class Faults:
         self.drone_fail_time = float(drone_fail_time)
 
 
-class SimDrone:
-    """One simulated drone: its body, its control-manager logic and its camera schedule."""
+class Localisation:
+    """Settings of every drone's localisation error (sim.localisation): sigmas of the constant horizontal offset
+    [m], of the drift's random walk [m/sqrt(s)] and of the heading offset [rad]; all 0 = perfect localisation."""
 
-    def __init__(self, name, index, body, control, camera_phase):
+    def __init__(self, offset_sigma=0.0, drift_sigma=0.0, heading_sigma=0.0):
+        self.offset_sigma = float(offset_sigma)
+        self.drift_sigma = float(drift_sigma)
+        self.heading_sigma = float(heading_sigma)
+
+    def for_drone(self, seed, index):
+        """The error of drone `index`, from its own stream of `seed` (the other random draws do not move it)."""
+        rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, 7919, index])
+        return LocalisationError(self.offset_sigma, self.drift_sigma, self.heading_sigma, rng)
+
+
+class SimDrone:
+    """One simulated drone: its body (flown in its estimated frame, as MRS flies it), its localisation error, its
+    control-manager logic and its camera schedule."""
+
+    def __init__(self, name, index, body, control, camera_phase, localisation=None):
         self.name = name
         self.index = index
         self.body = body
+        self.localisation = localisation if localisation is not None else LocalisationError()
         self.control = control
         self.camera_next = camera_phase
         self.camera_running = True
@@ -67,8 +85,20 @@ class SimDrone:
     def failed(self):
         return self.body.state == FAILED
 
+    def estimated_pose(self):
+        """(position, rotation) the drone's estimator reports: odometry and tf."""
+        return self.body.true_position(), self.body.true_rotation()
+
+    def true_position(self):
+        """Where the drone is in the world (the renderer, collisions, metrics)."""
+        return self.localisation.true_position(self.body.true_position())
+
+    def true_rotation(self):
+        return self.localisation.true_rotation(self.body.true_rotation())
+
     def camera_pose(self):
-        pose = CameraPose.from_body(self.body.true_position(), self.body.true_rotation(), CAMERA_OFFSET_FCU)
+        """The true pose of the camera: a real camera sees from where the drone is, not from where it believes."""
+        pose = CameraPose.from_body(self.true_position(), self.true_rotation(), CAMERA_OFFSET_FCU)
         # on the ground the legs keep the lens above the grass (the fcu itself is at ground height then)
         pose.position[2] = max(pose.position[2], MIN_CAMERA_HEIGHT)
         return pose
@@ -90,6 +120,7 @@ class Simulation:
         wind_tau=2.0,
         collision_distance=1.0,
         seed=0,
+        localisation=None,
     ):
         if not uav_names or len(set(uav_names)) != len(uav_names):
             raise ValueError("uav_names must be a non-empty list of distinct names, got %r" % (uav_names,))
@@ -109,16 +140,19 @@ class Simulation:
         self.time = 0.0
         self.steps = 0
         rng = np.random.default_rng(seed)
+        self.localisation = localisation if localisation is not None else Localisation()
         self.drones = []
         for i, name in enumerate(uav_names):
-            spawn = world.spawn_for(i)
+            error = self.localisation.for_drone(seed, i)
+            # the drone stands on its true spawn; its estimator (and so its control frame) puts it elsewhere
+            spawn = error.estimated_position(world.spawn_for(i))
             body = Multirotor(
                 spawn, CONSTRAINTS[constraints], wind_sigma, wind_tau, np.random.default_rng(rng.integers(1 << 31))
             )
             control = ci.ControlInterface(name, profile, world.safety_area, spawn)
             # staggered phases: the cameras of different drones render in different physics steps
             phase = self.camera_period * (i / float(len(uav_names)))
-            self.drones.append(SimDrone(name, i, body, control, phase))
+            self.drones.append(SimDrone(name, i, body, control, phase, error))
         self.by_name = {d.name: d for d in self.drones}
         if self.faults.false_positive_uav:
             self.by_name[self.faults.false_positive_uav].camera_faces.append(
@@ -141,6 +175,7 @@ class Simulation:
             self.by_name[f.camera_stop_uav].camera_running = False
         for drone in self.drones:
             drone.body.step(self.dt)
+            drone.localisation.step(self.dt)
         return self._collisions()
 
     def _collisions(self):
@@ -148,9 +183,9 @@ class Simulation:
         airborne = [d for d in self.drones if d.body.state != LANDED and not d.failed]
         now = set()
         for i, a in enumerate(airborne):
-            pa = a.body.true_position()
+            pa = a.true_position()
             for b in airborne[i + 1 :]:
-                dist = float(np.linalg.norm(pa - b.body.true_position()))
+                dist = float(np.linalg.norm(pa - b.true_position()))
                 if dist < self.collision_distance:
                     pair = (a.name, b.name)
                     now.add(pair)

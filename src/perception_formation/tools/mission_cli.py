@@ -58,6 +58,19 @@ def parse_args(argv):
     parser.add_argument("--false-positive", metavar="UAV", help="fault: a coloured object hangs before UAV's camera")
     parser.add_argument("--camera-stop", metavar="UAV:T", help="fault: UAV's camera stops publishing at sim time T")
     parser.add_argument("--drone-fail", metavar="UAV:T", help="fault: UAV fails (stops responding) at sim time T")
+    parser.add_argument(
+        "--localisation-offset",
+        type=float,
+        metavar="SIGMA",
+        help="[m] per drone and axis, constant horizontal localisation offset (GPS bias), N(0, SIGMA^2), seeded",
+    )
+    parser.add_argument(
+        "--localisation-drift",
+        type=float,
+        metavar="SIGMA_PER_S",
+        help="[m/sqrt(s)] per drone and axis, random-walk drift of the localisation (std of one second's drift)",
+    )
+    parser.add_argument("--localisation-heading", type=float, metavar="SIGMA", help="[rad] heading offset, <= pi/4")
     parser.add_argument("--no-report", action="store_true")
     args = parser.parse_args(argv)
     if len(set(args.uavs)) != len(args.uavs) or not args.uavs:
@@ -72,6 +85,12 @@ def parse_args(argv):
         parser.error("--rtf must be > 0")
     if args.search_radius < args.initial_search_radius or args.initial_search_radius < 1.0:
         parser.error("--search-radius must be >= --initial-search-radius >= 1")
+    for option in ("localisation_offset", "localisation_drift", "localisation_heading"):
+        value = getattr(args, option)
+        if value is not None and not (math.isfinite(value) and value >= 0.0):
+            parser.error("--%s must be a finite number >= 0, got %r" % (option.replace("_", "-"), value))
+    if args.localisation_heading is not None and args.localisation_heading > math.pi / 4:
+        parser.error("--localisation-heading must be <= pi/4 rad")
     for option in ("camera_stop", "drone_fail"):
         value = getattr(args, option)
         if value is not None:
@@ -97,6 +116,17 @@ def sim_fault_params(args):
     if args.drone_fail:
         params["fault/drone_fail_uav"], params["fault/drone_fail_time"] = args.drone_fail
     return params
+
+
+def sim_localisation_params(args):
+    """Stub-simulator localisation-error parameters of the options given (every drone, seeded by --seed); the
+    others keep config/stub_sim.yaml's values."""
+    options = {
+        "localisation/offset_sigma": args.localisation_offset,
+        "localisation/drift_sigma": args.localisation_drift,
+        "localisation/heading_sigma": args.localisation_heading,
+    }
+    return {name: value for name, value in options.items() if value is not None}
 
 
 def world_summary(world, world_file):
@@ -127,7 +157,7 @@ def launch_configuration(args):
         "mrs_profile": args.mrs_profile,
     }
     configs = {
-        "sim_config": ("sim_faults.yaml", sim_fault_params(args)),
+        "sim_config": ("sim_faults.yaml", dict(sim_fault_params(args), **sim_localisation_params(args))),
         "custom_config": (
             "team_config.yaml",
             {"motion_optimizer": {"search_circle": {"linear_speed": args.search_speed}}},
@@ -174,6 +204,7 @@ def main(argv=None):
             rtf=args.rtf,
             safety_distance=safety_distance,
             wall_time=time.time(),
+            localisation=sim_localisation_params(args),
             **world_summary(world, world_file),
         )
         success = mission.run()

@@ -126,3 +126,17 @@ def test_a_real_jump_backwards_still_resets(node):
     component.on_timer(None)
     assert component.fusion.map.objects == []
     assert not component.fusion.estimate().valid
+
+
+def test_a_neighbour_clock_ahead_is_named_in_the_clock_state(node):
+    component, clock, _ = node
+    published = []
+    component.pub_clock_state = type("Pub", (), {"publish": lambda self, msg: published.append(msg.data)})()
+    component.on_estimate(estimate_of("uav2", clock.t - 0.1, component.world_frame), "uav2")
+    assert component.clock_state == "" and published == [""]
+    component.on_estimate(estimate_of("uav3", clock.t + 0.8, component.world_frame), "uav3")  # dropped: > max_future
+    assert published[-1].startswith("uav3 0.80 s ahead of this clock")
+    component.on_estimate(estimate_of("uav3", clock.t + 0.3, component.world_frame), "uav3")  # kept, still ahead
+    assert published[-1].startswith("uav3 0.30 s ahead")
+    component.on_estimate(estimate_of("uav3", clock.t - 0.05, component.world_frame), "uav3")
+    assert published[-1] == "" and len(published) == 4

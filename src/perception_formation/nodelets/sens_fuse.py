@@ -6,17 +6,21 @@ stored; a timer at `rate/publish` lets the filter follow the network, and publis
 formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. Input outside the bounds (parameter
 `input_bounds`, and `input/max_future`, `input/max_age`, `max_object_height`; see fusion.input_validation) is dropped
 with a throttled warning naming the topic and the field, before anything is built from it; the array lengths are
-checked first, so the work per message is bounded. A clock jump backwards resets everything. Callbacks and the
-timer are guarded (nodelets.base.guarded).
+checked first, so the work per message is bounded. A clock jump backwards resets everything. A neighbour whose
+stamps lead the local clock by more than `input/clock_ahead` (its clock runs ahead: fix the clocks, README
+"Field deployment") is warned about and named on the latched `sens_fuse/clock_state` ('' = every clock agrees).
+Callbacks and the timer are guarded (nodelets.base.guarded).
 """
 
 import numpy as np
 import rospy
+from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import MarkerArray
 
 from perception_formation.fusion.centroid_fusion import DEFAULTS as FUSION_DEFAULTS
 from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, CentroidFusion, FusionConfig
+from perception_formation.fusion.clock_skew import ClockSkew
 from perception_formation.fusion.ellipsoid import confidence_scale
 from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
@@ -64,6 +68,7 @@ PARAMS = (
     Param("input/max_future", float, 0.5, nonnegative("[s]")),
     Param("input/max_age", float, 2.0, positive("[s]")),
     Param("input/clock_jump", float, 1.0, nonnegative("[s]")),
+    Param("input/clock_ahead", float, 0.05, nonnegative("[s] a neighbour's stamp may lead the local clock by")),
 )
 #: parameter -> FusionConfig field
 CONFIG_FIELDS = {p.name: p.field for p in PARAMS if isinstance(p, _Tunable)}
@@ -117,6 +122,9 @@ class SensFuse(Component):
         self.rate = v["rate/publish"]
         self.marker_scale = confidence_scale(v["marker_confidence"])
         self.clock = ClockWatch(v["input/clock_jump"])
+        self.clock_skew = ClockSkew(v["input/clock_ahead"])
+        self.clock_state = None
+        self.pub_clock_state = rospy.Publisher(self.private("clock_state"), String, queue_size=1, latch=True)
 
         self.fusion = CentroidFusion(self.uav_name, self.uav_names, config)
         self.last_detections = []
@@ -153,7 +161,7 @@ class SensFuse(Component):
         for sub in self.subs:
             sub.unregister()
         self.srv_clear.shutdown()
-        for pub in (self.pub_estimate, self.pub_goal, self.pub_markers):
+        for pub in (self.pub_estimate, self.pub_goal, self.pub_markers, self.pub_clock_state):
             pub.unregister()
 
     # -- helpers -----------------------------------------------------------------------------------------------
@@ -165,6 +173,18 @@ class SensFuse(Component):
             self.warn("clock", "clock jumped backwards to %.3f: estimate, memory and map reset" % now)
             self.fusion.clear()
             self.last_detections = []
+
+    def _watch_clock(self, other, stamp, now):
+        """A neighbour whose stamps lead the local clock: throttled warning, and sens_fuse/clock_state (latched,
+        '' = every clock agrees) says who and by how much."""
+        with self.lock:
+            ahead = self.clock_skew.observe(other, stamp, now)
+            state = self.clock_skew.describe()
+            changed, self.clock_state = state != self.clock_state, state
+        if ahead:
+            self.warn(("clock ahead", other), "%s's stamps run %.2f s ahead of this clock" % (other, stamp - now))
+        if changed:
+            self.pub_clock_state.publish(String(data=state))
 
     # -- callbacks ---------------------------------------------------------------------------------------------
     def on_detections(self, msg):
@@ -200,7 +220,9 @@ class SensFuse(Component):
         if not self.is_world_frame(msg.header.frame_id):
             self.drop(topic, "frame_id %r is not the world frame %s" % (msg.header.frame_id, self.world_frame))
             return
-        problem = inputs.problem_of_estimate(self.bounds, msg, rospy.get_time())
+        now = rospy.get_time()
+        self._watch_clock(other, msg.header.stamp.to_sec(), now)
+        problem = inputs.problem_of_estimate(self.bounds, msg, now)
         if problem is not None:
             self.drop(topic, problem)
             return

@@ -6,6 +6,14 @@ blob_det:
     image_topic: down_rgbd/color/image_raw
     depth_topic: down_rgbd/aligned_depth_to_color/image_raw
     info_topic: down_rgbd/color/camera_info
+sens_fuse:
+  object_map:
+    alignment:                  # GPS puts the drones' frames 1-3 m apart: shift each neighbour's map into the own
+      enabled: true             # frame by the offset of the objects both have seen (fusion/map_alignment.py,
+      inlier_radius: 0.7        # [m] docs/fusion.md "Localisation offsets")
+      min_shared: 2             # objects both drones must have before an offset is trusted
+      max_offset: 6.0           # [m] largest offset between two drones' frames
+      max_step: 0.5             # [m] largest change of an offset per neighbour message
 motion_optimizer:
   safety_area:
     polygon: [[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]]

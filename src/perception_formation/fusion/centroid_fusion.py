@@ -5,7 +5,9 @@ Two modes decide what the centroid is made of:
   filtered centroids go into a FIFO memory, and the goal is the memory mean. Biased when drones see different
   subsets of the objects.
 - OBJECT_MAP: every object is tracked in an own map; the maps shared by the drones are merged, and the centroid of
-  the merged map is the measurement of the network filter, whose estimate is the goal.
+  the merged map is the measurement of the network filter, whose estimate is the goal. With `alignment` on, each
+  neighbour's map and shared estimate are first shifted into the own frame by the offset fusion.map_alignment
+  finds from the objects both drones have (GPS offsets between drones).
 """
 
 import collections
@@ -15,8 +17,10 @@ import numpy as np
 from perception_formation.fusion.centroid_memory import CentroidMemory, frame_centroid
 from perception_formation.fusion.formation_radius import FormationRadius, spread_radius
 from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
-from perception_formation.fusion.network_filter import INFORMATION, NetworkFilter
-from perception_formation.fusion.object_map import ObjectMap, map_centroid, merge_maps
+from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
+from perception_formation.fusion.map_alignment import MapAlignment
+from perception_formation.fusion.network_filter import INFORMATION, NetworkFilter, SharedEstimate
+from perception_formation.fusion.object_map import MapObject, ObjectMap, map_centroid, merge_maps
 
 CENTROID_MEMORY = "centroid_memory"
 OBJECT_MAP = "object_map"
@@ -59,6 +63,7 @@ DEFAULTS = dict(
     min_radius=4.0,
     radius_scale=0.5,
     bounds=None,
+    **ALIGNMENT_DEFAULTS,
 )
 
 
@@ -119,7 +124,14 @@ class CentroidFusion:
             self.filter.bounds.max_objects,
         )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
-        self.neighbour_objects = {}  # name -> (stamp, [MapObject])
+        self.alignment = (
+            MapAlignment(
+                config.align_inlier_radius, config.align_min_shared, config.align_max_offset, config.align_max_step
+            )
+            if config.alignment and config.mode == OBJECT_MAP
+            else None
+        )
+        self.neighbour_objects = {}  # name -> (stamp, [MapObject]) as the neighbour sent them (its own frame)
         self.last_map_info = float("-inf")
         self.rejected = 0
         self.rejected_airborne = 0  # detections too high above the ground to be an object lying on it
@@ -130,6 +142,8 @@ class CentroidFusion:
         self.memory.clear()
         self.spreads.clear()
         self.map.clear()
+        if self.alignment is not None:
+            self.alignment.clear()
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
 
@@ -142,10 +156,20 @@ class CentroidFusion:
 
     # -- inputs ----------------------------------------------------------------------------------------------------
     def add_neighbour(self, estimate, objects=()):
-        """A neighbour's shared estimate (SharedEstimate) and its own map's objects; None or why refused."""
+        """A neighbour's shared estimate (SharedEstimate) and its own map's objects; None or why refused. With
+        alignment, its estimate enters the filter shifted into the own frame."""
+        confirmed = [o for o in objects if o.confirmed]
+        if self.alignment is not None:
+            own = [(o.color, o.position) for o in self.map.confirmed()]
+            offset = self.alignment.update(estimate.name, own, [(o.color, o.position) for o in confirmed])
+            x = estimate.x.copy()
+            x[:2] += offset
+            estimate = SharedEstimate(
+                estimate.name, estimate.stamp, x, estimate.P, estimate.valid, estimate.spread, estimate.num_objects
+            )
         problem = self.filter.set_neighbour(estimate)
         if problem is None:
-            self.neighbour_objects[estimate.name] = (estimate.stamp, [o for o in objects if o.confirmed])
+            self.neighbour_objects[estimate.name] = (estimate.stamp, confirmed)
         return problem
 
     def add_detections(self, detections, stamp):
@@ -195,8 +219,19 @@ class CentroidFusion:
         for name in sorted(self.neighbour_objects):
             _, objects = self.neighbour_objects[name]
             if objects:
-                maps.append(objects)
+                maps.append(self._aligned(name, objects))
         return merge_maps(maps, self.config.gate_chi2, self.config.localisation_noise)
+
+    def _aligned(self, name, objects):
+        """The neighbour's objects in the own frame (as they are without alignment or offset)."""
+        offset = self.alignment.offset(name) if self.alignment is not None else None
+        if offset is None or not offset.any():
+            return objects
+        shift = np.r_[offset, 0.0]
+        return [
+            MapObject(o.id, o.color, o.position + shift, o.covariance, o.hits, o.confirmed, o.first_seen, o.last_seen)
+            for o in objects
+        ]
 
     def _map_measurement(self, stamp):
         newest = self.last_map_info

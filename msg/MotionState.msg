@@ -23,3 +23,4 @@ uint32 callback_failures        # other callbacks and timers that raised (the me
 uint32 failsafe_hovers          # times the failsafe switched motion off and called control_manager/hover
 string last_error               # the last exception or refused input caught ('' = none)
 string hold_reason              # why no reference is sent although motion is on ('' = references are sent)
+string motion_off_reason        # why the drone switched its motion off itself ('' = it did not; cleared when motion goes on)

@@ -149,3 +149,14 @@ def test_state_table_marks_diverging_shared_columns_only():
     assert "no answer" in lines[3]
     assert lines[-1] == "* drones differ in: mode"
     assert "*" not in format_state_table(UAVS, same(), own="uav1")
+
+
+def test_state_table_says_why_a_drone_does_not_fly():
+    states = same()
+    why = "motion off: the control manager refused 10 references in a row (last: not flying)"
+    states["uav2"] = states["uav2"]._replace(why=why)
+    lines = format_state_table(UAVS, states, own="uav1").splitlines()
+    assert lines[2].startswith("  uav2") and lines[2].endswith("<- " + why)
+    assert "<-" not in lines[1] and "<-" not in lines[3]
+    # the answer of a command just sent takes precedence
+    assert format_state_table(UAVS, states, notes={"uav2": "refused"}).splitlines()[2].endswith("<- refused")

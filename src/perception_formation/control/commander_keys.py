@@ -34,7 +34,10 @@ STEP = 1.0
 MOTION_KEYS = 8
 
 # One drone's state as the commander sees it (from MotionState). mode: SEARCHING/FORM_FORMATION; center: (x, y).
-DroneState = collections.namedtuple("DroneState", "mode motion ignore record automatic radius center slot")
+#: why: what keeps the drone from flying, from its MotionState (motion_off_reason, else hold_reason; '' = nothing)
+DroneState = collections.namedtuple(
+    "DroneState", "mode motion ignore record automatic radius center slot why", defaults=("",)
+)
 
 # One explicit command to one drone. kind "mode": value = SEARCHING/FORM_FORMATION; kind "flag": field = one of
 # FLAGS, value = bool; kind "radius": value = float [m]; kind "center": value = (x, y) [m].
@@ -256,7 +259,8 @@ def format_state_table(uav_names, states, own=None, notes=None):
     """A compact table (< 80 columns), one row per drone, the own one marked `>`; a differing shared column is marked
     `*` in the header and in the rows.
 
-    notes: uav -> short text appended to the row (e.g. the answer of a refused command).
+    notes: uav -> short text appended to the row (e.g. the answer of a refused command); without one, the drone's
+    own `why` (what keeps it from flying) is appended.
     """
     notes = notes or {}
     diverging = set(diverging_columns(uav_names, states))
@@ -273,8 +277,9 @@ def format_state_table(uav_names, states, own=None, notes=None):
     lines = ["  ".join(text.ljust(width) for text, width in zip(header, widths)).rstrip()]
     for uav, row in zip(uav_names, rows):
         line = "  ".join(text.ljust(width) for text, width in zip(row, widths)).rstrip()
-        if notes.get(uav):
-            line += "  <- " + notes[uav]
+        note = notes.get(uav) or (states[uav].why if states.get(uav) is not None else "")
+        if note:
+            line += "  <- " + note
         lines.append(line)
     if diverging:
         lines.append("* drones differ in: " + ", ".join(sorted(diverging)))

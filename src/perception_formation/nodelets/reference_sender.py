@@ -3,7 +3,7 @@
 The newest reference replaces one not yet sent; the call goes through a persistent ServiceProxy. A failed call is
 logged and the next tick's reference is sent instead (a new connection); a call hanging longer than the timeout is
 logged by `watchdog` (called by the timer) and its connection closed. Each send is guarded: nothing raised ends the
-worker.
+worker. `on_answer(success, message)`, when given, hears every answer of the control manager (not the failed calls).
 """
 
 import threading
@@ -20,8 +20,9 @@ _WARN = 5.0
 class ReferenceSender:
     """Sends the newest reference from a worker thread through a persistent ServiceProxy."""
 
-    def __init__(self, service_name, timeout, log_name):
+    def __init__(self, service_name, timeout, log_name, on_answer=None):
         self.service_name = service_name
+        self.on_answer = on_answer
         self.timeout = timeout
         self.log_name = log_name
         self.accepted = False
@@ -81,6 +82,7 @@ class ReferenceSender:
                 self._proxy = rospy.ServiceProxy(self.service_name, ReferenceStampedSrv, persistent=True)
             proxy = self._proxy
             self._busy_since = time.monotonic()
+        answer = None
         try:
             response = proxy(request)
             self.accepted = bool(response.success)
@@ -88,6 +90,7 @@ class ReferenceSender:
                 rospy.logwarn_throttle(
                     _WARN, "[%s] control manager refused the reference: %s" % (self.log_name, response.message)
                 )
+            answer = (bool(response.success), response.message)
         except Exception as err:  # ServiceException, ROSException, socket errors of a closed connection
             self.accepted = False
             rospy.logwarn_throttle(
@@ -99,3 +102,5 @@ class ReferenceSender:
         finally:
             with self._cond:
                 self._busy_since = None
+        if answer is not None and self.on_answer is not None:
+            self.on_answer(*answer)

@@ -1,0 +1,167 @@
+#!/usr/bin/python3
+"""Fusion under GPS offsets between drones: centroid error, duplicate objects, disagreement (ROS-free sweep).
+
+Three drones fly circles of growing radius over a world's objects at 5 m (a downward camera seeing 3.2 m around
+the drone, 5 Hz, detection noise as fusion.evaluation), each with the stub simulator's localisation error
+(sim.localisation: constant offset N(0, sigma^2) per axis plus a 0.01 m/sqrt(s) drift, seeded): its detections
+are in its own estimated frame. Estimates and maps are exchanged at 5 Hz. Over the last 10 s of 75 s:
+- centroid_err: |goal - own bias - true centroid| [m], mean over drones and samples: the error in the frame the drone
+  flies in (its references are in its estimated frame, so this is how far its formation truly is off the objects);
+- duplicates: objects of the merged map beyond the true detectable ones, mean over drones and samples;
+- disagreement: the largest distance between two drones' goals, each less its own bias [m].
+Formation error needs flight; it is not measured here (see docs/fusion.md).
+
+`make bench` (run()) reports sigma = 1 m on the default world with the field configuration (alignment on).
+`bench/bench_field.py --sweep` prints the whole table of docs/fusion.md (both worlds, sigma 0..3 m, 3 seeds,
+alignment off and on).
+"""
+
+import os
+import sys
+
+import numpy as np
+
+import perception_formation.blas_threads  # noqa: F401  (before numpy work)
+from perception_formation.fusion.centroid_fusion import CentroidFusion, FusionConfig
+from perception_formation.fusion.evaluation import detection_covariance
+from perception_formation.fusion.network_filter import SharedEstimate
+from perception_formation.sim.simulation import Localisation
+from perception_formation.sim.world import load_world
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+WORLDS = ("grass_plane_color_boxes", "plates_field")
+SIGMAS = (0.0, 0.5, 1.0, 2.0, 3.0)
+SEEDS = (1, 2, 3)
+DRONES = 3
+ALTITUDE = 5.0
+FOOTPRINT = 3.2
+CAMERA_DT = 0.2
+EXCHANGE_DT = 0.2
+DURATION = 75.0
+MEASURE_FROM = 65.0
+DRIFT = 0.01
+
+
+def _world(name):
+    world = load_world(os.path.join(ROOT, "config", "worlds", name + ".yaml"))
+    return [(c, np.array(o.position, dtype=float)) for o, c in world.detectable_objects()]
+
+
+def _position(k, t, centre, max_radius):
+    """Drone k on a circle whose radius grows from 1 m to max_radius over the first 50 s."""
+    radius = 1.0 + (max_radius - 1.0) * min(1.0, t / 50.0)
+    angle = 2.0 * np.pi * t / 30.0 + 2.0 * np.pi * k / DRONES
+    return np.array([centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), ALTITUDE])
+
+
+def run_one(world, sigma, seed, alignment):
+    """{centroid_err, duplicates, disagreement} of one world, offset sigma, seed, alignment on or off."""
+    objects = _world(world)
+    truth = np.mean([p for _, p in objects], axis=0)
+    centre = truth[:2]
+    max_radius = max(float(np.linalg.norm(p[:2] - centre)) for _, p in objects) + 1.0
+    names = ["uav%d" % (k + 1) for k in range(DRONES)]
+    cfg = FusionConfig(alignment=alignment)
+    fusions = [CentroidFusion(n, names, cfg) for n in names]
+    errors = [Localisation(sigma, DRIFT).for_drone(seed, k) for k in range(DRONES)]
+    rng = np.random.default_rng(seed)
+    seen = set()
+    err, dup, spread = [], [], []
+    steps = int(round(DURATION / CAMERA_DT))
+    per_exchange = int(round(EXCHANGE_DT / CAMERA_DT))
+    for step in range(1, steps + 1):
+        t = step * CAMERA_DT
+        for k, f in enumerate(fusions):
+            errors[k].step(CAMERA_DT)
+            p = _position(k, t, centre, max_radius)
+            detections = []
+            for i, (color, o) in enumerate(objects):
+                if np.hypot(*(o[:2] - p[:2])) <= FOOTPRINT:
+                    seen.add(i)
+                    cov = detection_covariance(float(np.linalg.norm(o - p)))
+                    z = errors[k].estimated_position(o + rng.normal(0.0, np.sqrt(np.diag(cov))))
+                    detections.append((color, z, cov))
+            f.add_detections(detections, t)
+        if step % per_exchange:
+            continue
+        shared = []
+        for f in fusions:
+            f.tick(t)
+            e = f.estimate()
+            shared.append(
+                (SharedEstimate(e.name, e.stamp, e.x, e.P, e.valid, e.spread, e.num_objects), f.shared_objects())
+            )
+        for j, f in enumerate(fusions):
+            for k, (estimate, objs) in enumerate(shared):
+                if k != j and estimate.valid:
+                    f.add_neighbour(estimate, objs)
+        if t < MEASURE_FROM:
+            continue
+        goals = []
+        for k, f in enumerate(fusions):
+            g = f.goal()
+            if not g.valid:
+                continue
+            true_goal = g.centroid[:2] - errors[k].bias
+            goals.append(true_goal)
+            err.append(float(np.linalg.norm(true_goal - truth[:2])))
+            dup.append(max(0, len(f.merged_map()) - len(seen)))
+        if len(goals) > 1:
+            spread.append(max(float(np.linalg.norm(a - b)) for a in goals for b in goals))
+    return {
+        "centroid_err": float(np.mean(err)) if err else float("nan"),
+        "duplicates": float(np.mean(dup)) if dup else float("nan"),
+        "disagreement": float(np.mean(spread)) if spread else float("nan"),
+    }
+
+
+def mean_over_seeds(world, sigma, alignment, seeds=SEEDS):
+    runs = [run_one(world, sigma, seed, alignment) for seed in seeds]
+    return {key: float(np.mean([r[key] for r in runs])) for key in runs[0]}
+
+
+def run():
+    """`make bench`: sigma = 1 m on the default world, 3 seeds, the field configuration (alignment on)."""
+    on = mean_over_seeds(WORLDS[0], 1.0, True)
+    off = mean_over_seeds(WORLDS[0], 1.0, False)
+    return {
+        "centroid_err_m_sigma1": round(on["centroid_err"], 3),
+        "duplicates_sigma1": round(on["duplicates"], 2),
+        "disagreement_m_sigma1": round(on["disagreement"], 3),
+        "centroid_err_m_sigma1_unaligned": round(off["centroid_err"], 3),
+        "duplicates_sigma1_unaligned": round(off["duplicates"], 2),
+    }
+
+
+def sweep():
+    """The markdown table of docs/fusion.md."""
+    lines = [
+        "| world | sigma [m] | centroid error [m] off / on | duplicates off / on | disagreement [m] off / on |",
+        "|---|---|---|---|---|",
+    ]
+    for world in WORLDS:
+        for sigma in SIGMAS:
+            off, on = mean_over_seeds(world, sigma, False), mean_over_seeds(world, sigma, True)
+            lines.append(
+                "| %s | %.1f | %.3f / %.3f | %.2f / %.2f | %.3f / %.3f |"
+                % (
+                    world,
+                    sigma,
+                    off["centroid_err"],
+                    on["centroid_err"],
+                    off["duplicates"],
+                    on["duplicates"],
+                    off["disagreement"],
+                    on["disagreement"],
+                )
+            )
+            print(lines[-1], flush=True)
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--sweep"]:
+        sweep()
+    else:
+        for figure, value in run().items():
+            print("%-34s %s" % (figure, value))

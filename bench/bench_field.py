@@ -19,9 +19,11 @@ alignment off and on).
 import os
 import sys
 
+import perception_formation.blas_threads  # noqa: F401  (before numpy: one BLAS thread)
+
+# isort: split
 import numpy as np
 
-import perception_formation.blas_threads  # noqa: F401  (before numpy work)
 from perception_formation.fusion.centroid_fusion import CentroidFusion, FusionConfig
 from perception_formation.fusion.evaluation import detection_covariance
 from perception_formation.fusion.network_filter import SharedEstimate

@@ -24,3 +24,4 @@ uint32 failsafe_hovers          # times the failsafe switched motion off and cal
 string last_error               # the last exception or refused input caught ('' = none)
 string hold_reason              # why no reference is sent although motion is on ('' = references are sent)
 string last_reconfigure         # the last dynamic_reconfigure change or refusal and its reason ('' = none)
+string motion_off_reason        # why the drone switched its motion off itself ('' = it did not; cleared when motion goes on)

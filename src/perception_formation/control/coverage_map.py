@@ -1,0 +1,104 @@
+"""The coverage map: which cells of the search region a camera has seen, and its compact shareable summary.
+
+A drone marks the cells whose centres lie inside its camera footprint (from its odometry and the camera model,
+shrunk by the edge margin, the part in which an object is wholly in the image), and merges the summaries the
+other drones share. A summary is the seen cells as packed bits over a box of the global grid: (i0, j0, nx, ny,
+bytes), 79 bytes for the default 6 m disc with 0.5 m cells. Maps of the same cell size merge whatever
+their boxes (the overlap is used), so a summary made for a slightly different region is still useful.
+"""
+
+import math
+
+import numpy as np
+
+
+class CoverageSummary:
+    """Seen cells as packed bits (np.packbits of the (nx, ny) mask, row-major) over the box at (i0, j0)."""
+
+    def __init__(self, cell, i0, j0, nx, ny, bits):
+        self.cell = float(cell)
+        self.i0, self.j0, self.nx, self.ny = int(i0), int(j0), int(nx), int(ny)
+        self.bits = bytes(bits)
+
+    def problem(self):
+        """'' for a usable summary, else what is wrong with it."""
+        if not (math.isfinite(self.cell) and self.cell > 0):
+            return "cell size %r is not > 0" % (self.cell,)
+        if self.nx < 0 or self.ny < 0 or self.nx * self.ny > 4_000_000:
+            return "box %d x %d is negative or too large" % (self.nx, self.ny)
+        if len(self.bits) != (self.nx * self.ny + 7) // 8:
+            return "%d bytes of bits for a %d x %d box" % (len(self.bits), self.nx, self.ny)
+        return ""
+
+    def mask(self):
+        bits = np.frombuffer(self.bits, dtype=np.uint8)
+        return np.unpackbits(bits)[: self.nx * self.ny].reshape(self.nx, self.ny).astype(bool)
+
+
+class CoverageMap:
+    """Seen cells of one region (a CoverageRegion)."""
+
+    def __init__(self, region):
+        self.region = region
+        self.seen = np.zeros(region.shape, dtype=bool)
+        ii, jj = np.meshgrid(np.arange(region.shape[0]), np.arange(region.shape[1]), indexing="ij")
+        self._centres = np.stack([(ii + region.i0 + 0.5) * region.cell, (jj + region.j0 + 0.5) * region.cell], axis=2)
+
+    def mark(self, position, heading, half_x, half_y):
+        """Mark the cells whose centres lie in the rectangle of half extents half_x, half_y along the body axes,
+        centred at `position` (x, y) and turned by `heading`; the number of region cells newly seen."""
+        if not (half_x > 0 and half_y > 0):
+            return 0
+        p = np.asarray(position, dtype=float).reshape(-1)[:2]
+        c, s = math.cos(heading), math.sin(heading)
+        rel = self._centres - p
+        along = rel[..., 0] * c + rel[..., 1] * s
+        across = -rel[..., 0] * s + rel[..., 1] * c
+        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y) & self.region.mask
+        new = int(np.sum(inside & ~self.seen))
+        self.seen |= inside
+        return new
+
+    @property
+    def fraction(self):
+        """Share of the region's cells seen, in [0, 1] (1 for an empty region)."""
+        total = self.region.cell_count
+        return 1.0 if total == 0 else float(np.sum(self.seen & self.region.mask)) / total
+
+    @property
+    def seen_area_m2(self):
+        return float(np.sum(self.seen & self.region.mask)) * self.region.cell**2
+
+    def is_seen(self, indices):
+        """(K,) booleans: the cells with global indices (K, 2) are seen."""
+        local = self.region.local(indices)
+        return self.seen[local[:, 0], local[:, 1]] if len(local) else np.zeros(0, dtype=bool)
+
+    def unseen_cells(self):
+        """(K, 2) global indices of the region's cells not yet seen."""
+        return np.argwhere(self.region.mask & ~self.seen) + np.array([self.region.i0, self.region.j0])
+
+    def summary(self):
+        r = self.region
+        return CoverageSummary(r.cell, r.i0, r.j0, r.shape[0], r.shape[1], np.packbits(self.seen).tobytes())
+
+    def merge(self, summary):
+        """OR the summary's seen cells into this map (the overlap of the boxes); the number of cells newly seen.
+        ValueError for a summary of another cell size or a malformed one."""
+        problem = summary.problem()
+        if problem:
+            raise ValueError("coverage summary refused: %s" % problem)
+        if abs(summary.cell - self.region.cell) > 1e-9:
+            raise ValueError("coverage summary of cell size %g, the map's is %g" % (summary.cell, self.region.cell))
+        other = summary.mask()
+        r = self.region
+        lo_i, lo_j = max(r.i0, summary.i0), max(r.j0, summary.j0)
+        hi_i = min(r.i0 + r.shape[0], summary.i0 + summary.nx)
+        hi_j = min(r.j0 + r.shape[1], summary.j0 + summary.ny)
+        if lo_i >= hi_i or lo_j >= hi_j:
+            return 0
+        mine = self.seen[lo_i - r.i0 : hi_i - r.i0, lo_j - r.j0 : hi_j - r.j0]
+        theirs = other[lo_i - summary.i0 : hi_i - summary.i0, lo_j - summary.j0 : hi_j - summary.j0]
+        new = int(np.sum(theirs & ~mine & r.mask[lo_i - r.i0 : hi_i - r.i0, lo_j - r.j0 : hi_j - r.j0]))
+        mine |= theirs
+        return new

@@ -1,0 +1,41 @@
+"""Split a coverage region into one part per live drone, equal in area, without a central planner.
+
+DARP (Kapoutsis et al., J. Intell. Robot. Syst. 2017) asks for parts of equal area, each connected and suited to
+complete, non-backtracking coverage. This is a simpler partition with the same goals for lanes that run along the
+world x axis (see coverage_path): the region's cells are ordered row by row (y, then x) and cut into N runs of
+consecutive cells whose sizes differ by at most one cell. Each part is then a band across the region whose edges
+are grid rows (plus at most one partial row), so its boustrophedon lanes are long and its neighbours meet it
+along one edge, not in a patchwork. Band k goes to the k-th name in sorted order.
+
+The result depends only on the region's cells and the set of names, so every drone that shares them computes the
+same parts; when a drone is lost, the survivors' parts are recomputed over the whole region, and what the lost
+drone did not cover falls into theirs (the coverage map skips what is already seen).
+"""
+
+import numpy as np
+
+
+def partition(region, names):
+    """{name: (K_n, 2) global cell indices} for the sorted, distinct `names`; every region cell in exactly one part.
+
+    Part sizes differ by at most one cell. A part is empty only when there are more names than cells.
+    """
+    team = sorted(set(names))
+    if not team:
+        raise ValueError("partition needs at least one name")
+    cells = region.cell_indices()
+    order = np.lexsort((cells[:, 0], cells[:, 1]))  # by row j, then column i: the last key sorts first
+    cells = cells[order]
+    bounds = np.linspace(0, len(cells), len(team) + 1).round().astype(int)
+    return {name: cells[bounds[k] : bounds[k + 1]] for k, name in enumerate(team)}
+
+
+def part_masks(region, parts):
+    """{name: boolean mask over the region's box} of the parts (for plotting and tests)."""
+    out = {}
+    for name, cells in parts.items():
+        mask = np.zeros(region.shape, dtype=bool)
+        local = region.local(cells)
+        mask[local[:, 0], local[:, 1]] = True
+        out[name] = mask
+    return out

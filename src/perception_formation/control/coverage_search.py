@@ -1,0 +1,200 @@
+"""One drone's part of the cooperative coverage search: region -> partition -> own boustrophedon -> goal point.
+
+Every drone computes the same partition from what all drones share: the region (search centre and radius, or a
+polygon, clipped to the safety area) and the sorted names of the live team members (from their claims). The
+plan's epoch counts the changes of either; a drone adopts a neighbour's higher epoch, so the team shows one
+number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
+where it is, behind a goal point moving at the search speed (held at most `lookahead` ahead of the drone, so a
+drone slowed by a neighbour or the safety filter does not lose its path). With its path done and its part not yet
+wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
+The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
+"""
+
+import math
+
+import numpy as np
+
+from perception_formation.control.coverage_map import CoverageMap
+from perception_formation.control.coverage_partition import partition
+from perception_formation.control.coverage_path import LanePlan, boustrophedon
+from perception_formation.control.coverage_region import CoverageRegion
+
+
+class Polyline:
+    """A path of waypoints parameterised by arc length."""
+
+    def __init__(self, waypoints):
+        self.points = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+        seg = np.linalg.norm(np.diff(self.points, axis=0), axis=1) if len(self.points) > 1 else np.zeros(0)
+        self.cumulative = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length = float(self.cumulative[-1])
+
+    def point_at(self, s):
+        s = min(max(float(s), 0.0), self.length)
+        k = int(np.searchsorted(self.cumulative, s, side="right")) - 1
+        k = min(max(k, 0), len(self.points) - 2)
+        if len(self.points) == 1:
+            return self.points[0].copy()
+        span = self.cumulative[k + 1] - self.cumulative[k]
+        t = 0.0 if span <= 0 else (s - self.cumulative[k]) / span
+        return self.points[k] + min(max(t, 0.0), 1.0) * (self.points[k + 1] - self.points[k])
+
+    def project(self, p, s_lo, s_hi):
+        """Arc length of the point of the path between s_lo and s_hi nearest p."""
+        best_s, best_d = min(max(s_lo, 0.0), self.length), float("inf")
+        for k in range(len(self.points) - 1):
+            c0, c1 = self.cumulative[k], self.cumulative[k + 1]
+            if c1 < s_lo or c0 > s_hi or c1 <= c0:
+                continue
+            a, d = self.points[k], self.points[k + 1] - self.points[k]
+            t = float(np.clip((p - a) @ d / (d @ d), 0.0, 1.0))
+            s = min(max(c0 + t * (c1 - c0), s_lo), s_hi)
+            dist = float(np.linalg.norm(self.point_at(s) - p))
+            if dist < best_d:
+                best_s, best_d = s, dist
+        return best_s
+
+
+class CoverageSearch:
+    """Plan and progress of one drone's coverage search."""
+
+    def __init__(
+        self,
+        own_name,
+        footprint,
+        heading=0.0,
+        cell=0.5,
+        overlap=0.2,
+        edge_margin=0.3,
+        speed=0.444,
+        threshold=0.99,
+        lookahead=1.5,
+        safety_area=None,
+        area_margin=0.0,
+        polygon=None,
+    ):
+        for name, value, low in (("cell", cell, 0.0), ("speed", speed, 0.0), ("lookahead", lookahead, 0.0)):
+            if not (math.isfinite(value) and value > low):
+                raise ValueError("coverage %s must be finite and > %g, got %r" % (name, low, value))
+        if not (math.isfinite(threshold) and 0.0 < threshold <= 1.0):
+            raise ValueError("coverage threshold must be in (0, 1], got %r" % (threshold,))
+        self.own_name = own_name
+        self.footprint = footprint
+        self.heading = float(heading)
+        self.lanes = LanePlan(footprint, self.heading, overlap, edge_margin)
+        self.edge_margin = float(edge_margin)
+        self.cell, self.speed, self.threshold, self.lookahead = float(cell), float(speed), float(threshold), lookahead
+        self.safety_area, self.area_margin = safety_area, float(area_margin)
+        self.polygon = None if polygon is None else np.asarray(polygon, dtype=float)
+        self.region = None
+        self.map = None
+        self.names = ()
+        self.epoch = 0
+        self.path = None
+        self.progress = 0.0
+        self._region_spec = None
+        self._hold = None
+
+    # -- what the team shares ----------------------------------------------------------------------------------
+    def set_region(self, center, radius):
+        """The disc (or the configured polygon) to cover; a changed region starts a new plan, keeping what the old
+        map saw (the cells share the grid)."""
+        spec = (
+            ("polygon",)
+            if self.polygon is not None
+            else (round(float(center[0]), 6), round(float(center[1]), 6), round(float(radius), 6))
+        )
+        if spec == self._region_spec:
+            return False
+        if self.polygon is not None:
+            region = CoverageRegion.from_polygon(self.polygon, self.cell, self.safety_area, self.area_margin)
+        else:
+            region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
+        old = self.map
+        self.region, self.map, self._region_spec = region, CoverageMap(region), spec
+        if old is not None:
+            self.map.merge(old.summary())
+        self._new_plan()
+        return True
+
+    def set_team(self, names):
+        """The live team (own name included); a changed team starts a new plan."""
+        team = tuple(sorted(set(names) | {self.own_name}))
+        if team == self.names:
+            return False
+        self.names = team
+        self._new_plan()
+        return True
+
+    def adopt_epoch(self, epoch):
+        """A neighbour's epoch: the team shows the highest."""
+        self.epoch = max(self.epoch, int(epoch))
+
+    def merge(self, summary):
+        return 0 if self.map is None else self.map.merge(summary)
+
+    def _new_plan(self):
+        self.epoch += 1
+        self.path = None
+        self._hold = None
+
+    # -- reading -----------------------------------------------------------------------------------------------
+    @property
+    def fraction(self):
+        return 0.0 if self.map is None else self.map.fraction
+
+    @property
+    def complete(self):
+        return self.map is not None and self.map.fraction >= self.threshold
+
+    def own_part(self):
+        """(K, 2) global cell indices of the own part under the current plan."""
+        if self.region is None or not self.names:
+            return np.zeros((0, 2), dtype=int)
+        return partition(self.region, self.names)[self.own_name]
+
+    # -- the tick ----------------------------------------------------------------------------------------------
+    def mark(self, own, heading):
+        """Mark what the camera sees from `own` (x, y, z) at `heading`: the footprint at the height, less the margin."""
+        if self.map is None or not own[2] > 0:
+            return 0
+        scale = own[2] / self.footprint.height
+        half_x = self.footprint.half_x * scale - self.edge_margin
+        half_y = self.footprint.half_y * scale - self.edge_margin
+        return self.map.mark(own[:2], heading, half_x, half_y)
+
+    def goal(self, own_xy, dt):
+        """The goal point (x, y) for this tick; None before a region and a team are known."""
+        if self.map is None or not self.names:
+            return None
+        own_xy = np.asarray(own_xy, dtype=float)[:2]
+        if self.complete:
+            if self._hold is None:
+                self._hold = own_xy.copy()
+            return self._hold.copy()
+        self._hold = None
+        if self.path is None:
+            unseen = self.own_part()
+            unseen = unseen[~self.map.is_seen(unseen)]
+            waypoints = boustrophedon(unseen, self.cell, self.lanes, own_xy)
+            self.path = Polyline(np.vstack([own_xy[None, :], waypoints]))
+            self.progress = 0.0
+        if self.progress < self.path.length:
+            s_drone = self.path.project(own_xy, self.progress - 2.0 * self.lookahead, self.progress + self.lookahead)
+            self.progress = min(self.progress + self.speed * max(dt, 0.0), s_drone + self.lookahead, self.path.length)
+            return self.path.point_at(self.progress)
+        return self._cleanup_goal(own_xy)
+
+    def _cleanup_goal(self, own_xy):
+        """Towards the nearest unseen cell of the own part, else of the region, at most the lookahead away."""
+        candidates = self.own_part()
+        candidates = candidates[~self.map.is_seen(candidates)]
+        if len(candidates) == 0:
+            candidates = self.map.unseen_cells()
+        if len(candidates) == 0:
+            return own_xy.copy()
+        centres = self.region.centres(candidates)
+        target = centres[int(np.argmin(np.sum((centres - own_xy) ** 2, axis=1)))]
+        d = target - own_xy
+        dist = float(np.linalg.norm(d))
+        return target if dist <= self.lookahead else own_xy + d * (self.lookahead / dist)

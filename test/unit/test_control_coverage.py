@@ -1,0 +1,270 @@
+"""Coverage search core: region, partition (equal areas, deterministic, N 1..10, non-convex), lane spacing from the
+camera footprint, coverage map and its summary, and the whole search on an ideal point-mass team."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from perception_formation.control.coverage_map import CoverageMap, CoverageSummary
+from perception_formation.control.coverage_partition import part_masks, partition
+from perception_formation.control.coverage_path import Footprint, LanePlan, boustrophedon, lanes, path_length
+from perception_formation.control.coverage_region import CoverageRegion, points_in_polygon
+from perception_formation.control.coverage_search import CoverageSearch, Polyline
+from perception_formation.perception.sensor_model import RGBDSensorModel
+from perception_formation.safety_area import SafetyArea
+
+D435 = RGBDSensorModel.realsense_d435()
+FOOTPRINT = Footprint(D435, 5.0)
+SQUARE = SafetyArea([[-30, -30], [30, -30], [30, 30], [-30, 30]], 0.5, 10.0)
+# An L-shaped (non-convex) region and a U-shaped one whose bands split into two pieces.
+L_SHAPE = [[0, 0], [12, 0], [12, 4], [4, 4], [4, 12], [0, 12]]
+U_SHAPE = [[0, 0], [12, 0], [12, 10], [8, 10], [8, 4], [4, 4], [4, 10], [0, 10]]
+NAMES = ["uav%d" % k for k in range(1, 11)]
+
+
+def _names(n):
+    return NAMES[:n]
+
+
+# -- region ------------------------------------------------------------------------------------------------------
+def test_disc_region_area_is_the_disc_area_within_the_cell_resolution():
+    region = CoverageRegion.from_disc((1.3, -0.7), 6.0, 0.25)
+    assert abs(region.area_m2 - math.pi * 36.0) < 0.02 * math.pi * 36.0
+
+
+def test_region_is_clipped_to_the_safety_area_with_its_margin():
+    area = SafetyArea([[-5, -5], [3, -5], [3, 5], [-5, 5]], 0.5, 10.0)
+    region = CoverageRegion.from_disc((0, 0), 6.0, 0.5, area, margin=1.0)
+    centres = region.centres(region.cell_indices())
+    assert centres[:, 0].max() <= 2.0 and centres[:, 0].min() >= -4.0
+    assert centres[:, 1].max() <= 4.0
+    assert region.area_m2 < CoverageRegion.from_disc((0, 0), 6.0, 0.5).area_m2 - 20.0
+
+
+def test_polygon_region_l_shape_area():
+    region = CoverageRegion.from_polygon(L_SHAPE, 0.5)
+    assert region.area_m2 == pytest.approx(12 * 4 + 4 * 8)
+    assert not points_in_polygon([[8, 8]], L_SHAPE)[0] and points_in_polygon([[2, 8]], L_SHAPE)[0]
+
+
+def test_bad_regions_are_refused():
+    with pytest.raises(ValueError):
+        CoverageRegion.from_disc((0, 0), -1.0, 0.5)
+    with pytest.raises(ValueError):
+        CoverageRegion.from_polygon([[0, 0], [1, 1]], 0.5)
+    with pytest.raises(ValueError):
+        CoverageRegion.from_disc((0, 0), 1.0, 0.0)
+
+
+# -- partition ---------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("n", range(1, 11))
+@pytest.mark.parametrize("shape", ["disc", "l_shape", "u_shape"])
+def test_partition_equal_areas_and_exact_cover(n, shape):
+    region = {
+        "disc": lambda: CoverageRegion.from_disc((0.4, 0.2), 7.0, 0.5),
+        "l_shape": lambda: CoverageRegion.from_polygon(L_SHAPE, 0.5),
+        "u_shape": lambda: CoverageRegion.from_polygon(U_SHAPE, 0.5),
+    }[shape]()
+    parts = partition(region, _names(n))
+    sizes = [len(parts[name]) for name in _names(n)]
+    assert max(sizes) - min(sizes) <= 1
+    masks = part_masks(region, parts)
+    total = np.sum([m.astype(int) for m in masks.values()], axis=0)
+    assert np.array_equal(total, region.mask.astype(int))  # every cell in exactly one part
+
+
+def test_partition_is_deterministic_and_ignores_name_order():
+    region = CoverageRegion.from_polygon(U_SHAPE, 0.5)
+    a = partition(region, ["uav3", "uav1", "uav2"])
+    b = partition(CoverageRegion.from_polygon(U_SHAPE, 0.5), ["uav2", "uav3", "uav1"])
+    assert sorted(a) == sorted(b) == ["uav1", "uav2", "uav3"]
+    for name in a:
+        assert np.array_equal(a[name], b[name])
+
+
+def test_partition_parts_are_bands_in_name_order():
+    region = CoverageRegion.from_disc((0, 0), 6.0, 0.5)
+    parts = partition(region, ["b", "a", "c"])
+    tops = [parts[name][:, 1].max() for name in ("a", "b", "c")]
+    bottoms = [parts[name][:, 1].min() for name in ("a", "b", "c")]
+    assert tops[0] <= bottoms[1] and tops[1] <= bottoms[2]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    cx=st.floats(-20, 20),
+    cy=st.floats(-20, 20),
+    radius=st.floats(1.0, 12.0),
+    n=st.integers(1, 10),
+)
+def test_partition_property_any_disc(cx, cy, radius, n):
+    region = CoverageRegion.from_disc((cx, cy), radius, 0.5)
+    parts = partition(region, _names(n))
+    sizes = [len(p) for p in parts.values()]
+    assert sum(sizes) == region.cell_count and max(sizes) - min(sizes) <= 1
+    again = partition(CoverageRegion.from_disc((cx, cy), radius, 0.5), list(reversed(_names(n))))
+    assert all(np.array_equal(parts[k], again[k]) for k in parts)
+
+
+# -- lanes and path ----------------------------------------------------------------------------------------------
+def test_footprint_of_the_d435_model_at_5_m():
+    # 640 x 480 px with fx = fy = 615 px: 5.20 m across the body y axis, 3.90 m along x.
+    assert 2 * FOOTPRINT.half_y == pytest.approx(640 * 5.0 / 615.0)
+    assert 2 * FOOTPRINT.half_x == pytest.approx(480 * 5.0 / 615.0)
+    along, across = FOOTPRINT.world_half_extents(math.pi / 2)
+    assert along == pytest.approx(FOOTPRINT.half_y) and across == pytest.approx(FOOTPRINT.half_x)
+
+
+@pytest.mark.parametrize("overlap", [0.0, 0.2, 0.5])
+def test_lane_spacing_from_footprint_and_overlap(overlap):
+    plan = LanePlan(FOOTPRINT, 0.0, overlap=overlap, edge_margin=0.3)
+    assert plan.swath == pytest.approx(640 * 5.0 / 615.0)
+    assert plan.width == pytest.approx(plan.swath - 0.6)
+    assert plan.spacing == pytest.approx(plan.width * (1 - overlap))
+    # A 20 m tall rectangle: neighbouring lanes at most `spacing` apart, the outer strips end at its edges.
+    region = CoverageRegion.from_polygon([[0, 0], [10, 0], [10, 20], [0, 20]], 0.5)
+    rows = lanes(region.cell_indices(), 0.5, plan)
+    ys = np.array([y for y, _ in rows])
+    assert np.all(np.diff(ys) <= plan.spacing + 1e-9)
+    assert ys[0] - 0.5 * plan.width == pytest.approx(0.0) and ys[-1] + 0.5 * plan.width == pytest.approx(20.0)
+    assert len(rows) == int(math.ceil((20.0 - plan.width) / plan.spacing - 1e-9)) + 1
+
+
+def test_lanes_are_shortened_by_the_reach_and_a_thin_band_needs_one_lane():
+    plan = LanePlan(FOOTPRINT, 0.0, overlap=0.2, edge_margin=0.3)
+    region = CoverageRegion.from_polygon([[0, 0], [10, 0], [10, 4], [0, 4]], 0.5)
+    rows = lanes(region.cell_indices(), 0.5, plan)
+    assert len(rows) == 1 and rows[0][0] == pytest.approx(2.0)
+    ((x0, x1),) = rows[0][1]
+    assert x0 == pytest.approx(plan.reach) and x1 == pytest.approx(10.0 - plan.reach)
+
+
+def test_u_shape_lanes_split_into_two_runs_and_path_alternates():
+    plan = LanePlan(FOOTPRINT, 0.0, overlap=0.2, edge_margin=0.3)
+    cells = CoverageRegion.from_polygon(U_SHAPE, 0.5).cell_indices()
+    rows = lanes(cells, 0.5, plan)
+    assert any(len(intervals) == 2 for _, intervals in rows)
+    path = boustrophedon(cells, 0.5, plan, start=(12.0, 0.0))
+    assert np.linalg.norm(path[0] - [12.0, 0.0]) < 3.0  # the sweep starts at the corner nearest the start
+    assert path_length(path) > 0
+
+
+def test_bad_lane_parameters_are_refused():
+    with pytest.raises(ValueError):
+        LanePlan(FOOTPRINT, 0.0, overlap=1.0)
+    with pytest.raises(ValueError):
+        LanePlan(FOOTPRINT, 0.0, edge_margin=5.0)
+
+
+# -- coverage map ------------------------------------------------------------------------------------------------
+def test_map_marks_the_turned_footprint():
+    region = CoverageRegion.from_polygon([[-10, -10], [10, -10], [10, 10], [-10, 10]], 0.5)
+    m = CoverageMap(region)
+    assert m.mark((0, 0), 0.0, 2.0, 1.0) == 4 * 2 * 4  # 4 m x 2 m of 0.5 m cells
+    assert m.mark((0, 0), 0.0, 2.0, 1.0) == 0
+    m2 = CoverageMap(region)
+    m2.mark((0, 0), math.pi / 2, 2.0, 1.0)
+    xs = region.centres(np.argwhere(m2.seen) + [region.i0, region.j0])
+    assert np.ptp(xs[:, 0]) < 2.0 and np.ptp(xs[:, 1]) > 3.0
+    assert m.fraction == pytest.approx(32 / 1600.0) and m.seen_area_m2 == pytest.approx(8.0)
+
+
+def test_summary_round_trip_and_merge_of_other_boxes():
+    region = CoverageRegion.from_disc((0, 0), 6.0, 0.5)
+    a = CoverageMap(region)
+    a.mark((3, 0), 0.0, 2.0, 2.5)
+    s = a.summary()
+    assert len(s.bits) == (s.nx * s.ny + 7) // 8 <= 80  # compact: one bit per cell of the box
+    b = CoverageMap(CoverageRegion.from_disc((0, 0), 6.0, 0.5))
+    assert b.merge(CoverageSummary(s.cell, s.i0, s.j0, s.nx, s.ny, s.bits)) == int(a.seen.sum())
+    assert b.fraction == pytest.approx(a.fraction)
+    shifted = CoverageMap(CoverageRegion.from_disc((2, 0), 6.0, 0.5))
+    assert 0 < shifted.merge(s) <= int(a.seen.sum())
+    with pytest.raises(ValueError):
+        b.merge(CoverageSummary(0.25, s.i0, s.j0, s.nx, s.ny, s.bits))
+    with pytest.raises(ValueError):
+        b.merge(CoverageSummary(0.5, s.i0, s.j0, s.nx, s.ny, s.bits[:-1]))
+
+
+# -- the search --------------------------------------------------------------------------------------------------
+def test_polyline_point_and_projection():
+    line = Polyline([[0, 0], [4, 0], [4, 3]])
+    assert line.length == pytest.approx(7.0)
+    assert np.allclose(line.point_at(5.0), [4, 1])
+    assert line.project(np.array([4.5, 2.0]), 0.0, 7.0) == pytest.approx(6.0)
+
+
+def _fly(names, starts, center, radius, speed=0.444, dt=0.2, fail=None, max_speed=1.0, limit=400.0):
+    """Ideal point masses chasing their goals at max_speed, sharing summaries every tick: seconds to complete."""
+    search = {n: CoverageSearch(n, FOOTPRINT, safety_area=SQUARE, speed=speed) for n in names}
+    pos = {n: np.array(p, dtype=float) for n, p in zip(names, starts)}
+    live = list(names)
+    for n in names:
+        search[n].set_region(center, radius)
+        search[n].set_team(names)
+    t = 0.0
+    while t < limit:
+        if fail is not None and t >= fail[1] and fail[0] in live:
+            live.remove(fail[0])
+            for n in live:
+                search[n].set_team(live)
+        for n in live:
+            search[n].mark((pos[n][0], pos[n][1], 5.0), 0.0)
+        for n in live:
+            for other in live:
+                if other != n:
+                    search[n].merge(search[other].map.summary())
+        if all(search[n].complete for n in live):
+            return t, search
+        for n in live:
+            d = search[n].goal(pos[n], dt) - pos[n]
+            dist = float(np.linalg.norm(d))
+            if dist > 0:
+                pos[n] = pos[n] + d / dist * min(dist, max_speed * dt)
+        t += dt
+    return t, search
+
+
+def test_three_ideal_drones_cover_the_default_disc_within_twice_the_bound():
+    t, search = _fly(["uav1", "uav2", "uav3"], [(0, 0), (-6, 0), (6, 0)], (0, 0), 6.0)
+    s = search["uav1"]
+    bound = s.region.area_m2 / (3 * s.lanes.swath * 0.444)
+    assert s.fraction >= 0.99
+    assert t <= 2.0 * bound, (t, bound)
+
+
+def test_a_lost_drones_part_is_covered_by_the_others():
+    names = ["uav1", "uav2", "uav3", "uav4", "uav5"]
+    starts = [(0, 0), (-6, 0), (6, 0), (0, -6), (-6, -6)]
+    t, search = _fly(names, starts, (-1.2, -2.4), 8.0, fail=("uav2", 8.0))
+    assert t < 400.0
+    for n in names:
+        if n != "uav2":
+            assert search[n].fraction >= 0.99 and search[n].names == ("uav1", "uav3", "uav4", "uav5")
+            assert search[n].epoch == 3  # region, team, the team without uav2
+
+
+def test_identical_inputs_give_identical_plans():
+    a = CoverageSearch("uav2", FOOTPRINT, safety_area=SQUARE)
+    b = CoverageSearch("uav2", FOOTPRINT, safety_area=SQUARE)
+    for s in (a, b):
+        s.set_region((1.0, 2.0), 6.0)
+        s.set_team(["uav3", "uav1", "uav2"])
+    assert np.array_equal(a.own_part(), b.own_part()) and a.epoch == b.epoch == 2
+    assert np.allclose(a.goal((0, 0), 0.2), b.goal((0, 0), 0.2))
+    assert not a.set_team(["uav1", "uav2", "uav3"])  # the same team: no new plan
+
+
+def test_complete_search_holds_and_bad_parameters_are_refused():
+    s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE, threshold=0.5)
+    assert s.goal((0, 0), 0.2) is None  # no region yet
+    s.set_region((0, 0), 2.0)
+    s.set_team(["uav1"])
+    s.mark((0, 0, 5.0), 0.0)
+    assert s.complete and np.allclose(s.goal((0.3, 0.1), 0.2), [0.3, 0.1])
+    for kwargs in ({"threshold": 0.0}, {"threshold": 1.5}, {"speed": 0.0}, {"cell": float("nan")}):
+        with pytest.raises(ValueError):
+            CoverageSearch("uav1", FOOTPRINT, **kwargs)

@@ -60,5 +60,14 @@ motion_optimizer:
     min_radius: 1.0
     max_radius: 20.0
     linear_speed: 0.222         # [m/s] of the virtual point in automatic mode (original: 0.222)
+  search_mode: circle           # circle (the thesis' widening circle) or coverage (cooperative coverage search)
+  coverage:                     # search_mode coverage: the disc of search_circle centre/radius, split per drone
+    cell_size: 0.5              # [m] coverage-map cell
+    overlap: 0.2                # share of the seen strip that neighbouring lanes share
+    edge_margin: 0.3            # [m] image border in which an object does not count as seen
+    threshold: 0.99             # coverage share at which the search is complete (the drones hold)
+    lookahead: 1.5              # [m] the goal point (moving at search_circle/linear_speed) leads the drone by <= this
+    polygon: []                 # [[x, y], ...] a polygon region instead of the disc ([] = the disc)
+    summary_rate: 2.0           # [Hz] coverage map shared on motion_optimizer/coverage
   safety_distance: 1.5          # [m] never send a reference closer than this to a fresh neighbour
   max_step: 3.0                 # [m] longest reference step from the current position

@@ -10,6 +10,11 @@ bool recording_centroid         # true: search-circle centre := mean of the dron
 bool automatic_search           # true: the searching circle advances at constant linear speed
 geometry_msgs/Point search_center  # [m] centre of the searching circle
 float64 search_radius           # [m] radius of the searching circle
+string search_mode              # circle (the thesis' widening circle) or coverage (cooperative coverage search)
+float64 coverage_fraction       # coverage mode: share of the search region seen (merged map), NaN in circle mode
+float64 searched_area           # [m^2] coverage mode: area of the region seen, NaN in circle mode
+uint32 coverage_epoch           # coverage mode: plan version (region and live-team changes), 0 in circle mode
+bool coverage_complete          # coverage mode: the coverage reached the threshold (the drone holds)
 int32 slot_index                # own slot, -1 = none
 geometry_msgs/Point goal        # [m] current goal of the optimiser (slot position)
 geometry_msgs/Point last_reference  # [m] last reference sent to the control manager (NaN before the first)

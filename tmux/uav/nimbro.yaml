@@ -10,6 +10,9 @@ topics:
   - name: "motion_optimizer/claim"      # MotionOptimizer: neighbours' positions and slot claims
     compress: true
     rate: 5.0
+  - name: "motion_optimizer/coverage"   # MotionOptimizer, coverage search: the neighbours' coverage maps
+    compress: true
+    rate: 2.0
   - name: "motion_optimizer/state"      # ModeCommander's table (its get_state calls are the primary source)
     compress: true
     rate: 1.0

@@ -33,8 +33,11 @@ STEP = 1.0
 #: number of drones that have a motion key (1..8; 9 and 0 are the radius keys)
 MOTION_KEYS = 8
 
-# One drone's state as the commander sees it (from MotionState). mode: SEARCHING/FORM_FORMATION; center: (x, y).
-DroneState = collections.namedtuple("DroneState", "mode motion ignore record automatic radius center slot")
+# One drone's state as the commander sees it (from MotionState). mode: SEARCHING/FORM_FORMATION; center: (x, y);
+# coverage: share of the search region seen in coverage search mode, NaN in circle mode.
+DroneState = collections.namedtuple(
+    "DroneState", "mode motion ignore record automatic radius center slot coverage", defaults=(math.nan,)
+)
 
 # One explicit command to one drone. kind "mode": value = SEARCHING/FORM_FORMATION; kind "flag": field = one of
 # FLAGS, value = bool; kind "radius": value = float [m]; kind "center": value = (x, y) [m].
@@ -231,15 +234,16 @@ _COLUMNS = (
     ("mode", lambda s: _SHORT_MODES.get(s.mode, "?%s" % s.mode)),
     ("motion", lambda s: _on(s.motion)),
     ("ignore", lambda s: _on(s.ignore)),
-    ("record", lambda s: _on(s.record)),
+    ("rec", lambda s: _on(s.record)),
     ("auto", lambda s: _on(s.automatic)),
     ("radius", lambda s: "%.2f" % s.radius),
     ("centre", lambda s: "(%.2f, %.2f)" % (s.center[0], s.center[1])),
     ("slot", lambda s: "%d" % s.slot),
+    ("cov", lambda s: "%d%%" % math.floor(100.0 * s.coverage) if math.isfinite(s.coverage) else "-"),
 )
 _SHORT_MODES = {SEARCHING: "searching", FORM_FORMATION: "formation"}
 # columns expected to be equal on every drone (motion is per drone, slots differ by design)
-_SHARED_COLUMNS = ("mode", "ignore", "record", "auto", "radius", "centre")
+_SHARED_COLUMNS = ("mode", "ignore", "rec", "auto", "radius", "centre")
 
 
 def diverging_columns(uav_names, states):

@@ -6,9 +6,13 @@ detections), calls `tick`, and sends what comes out. Keeping the whole decision 
 Which goal point the optimiser is given (thesis section 4.4, original section 3.5):
 - form formation, valid goal: the own slot on the circle of the goal's formation radius around the goal centroid;
 - form formation, no goal: hold the position where the goal was lost;
-- searching: the own slot on the circle of `search_formation_radius` around the virtual point of the searching
-  circle; with ignore off and fresh own detections, the mean of the detections instead (the drone breaks
-  formation and flies over what it sees).
+- searching, circle mode (the thesis'): the own slot on the circle of `search_formation_radius` around the
+  virtual point of the searching circle;
+- searching, coverage mode (a CoverageSearch given): the goal point on the own boustrophedon path over the own part
+  of the region (the disc of the searching circle's centre and radius), for the live team (own name and every
+  neighbour whose claim is younger than the safety filter's lost_timeout); no slot;
+- searching, either mode, with ignore off and fresh own detections: the mean of the detections instead (the drone
+  breaks formation and flies over what it sees).
 """
 
 import math
@@ -82,6 +86,7 @@ class FormationController:
         heading_mode="fixed",
         heading=0.0,
         observation_model=None,
+        coverage=None,
     ):
         if own_name not in uav_names:
             raise ValueError("own name %r is not in uav_names %r" % (own_name, uav_names))
@@ -104,6 +109,7 @@ class FormationController:
         self.heading_mode = heading_mode
         self.fixed_heading = float(heading)
         self.observation_model = observation_model
+        self.coverage = coverage
         self.search_phase = 0.0
         self.slot_index = -1
         self.claimed_position = None
@@ -127,6 +133,41 @@ class FormationController:
         if float(np.linalg.norm(d)) > 0.1:
             self._heading = math.atan2(d[1], d[0])
         return self._heading
+
+    def _circle_goal(self, res, own_xy, neighbours, dt):
+        """Circle mode: agree on the phase, the own slot around the virtual point; the virtual point."""
+        modes = self.modes
+        self.search_phase = self.search_circle.agree(
+            self.search_phase,
+            [(n.search_phase, n.age) for n in neighbours],
+            modes.search_radius,
+            dt,
+            modes.automatic,
+        )
+        center = self.search_circle.virtual_point(modes.search_center, modes.search_radius, self.search_phase)
+        res.formation_radius = self.search_formation_radius
+        slots = slot_positions(center, res.formation_radius, res.num_slots, self.angle_offset)
+        res.slot_index = self.assign_slot(own_xy, neighbours, slots)
+        res.slot_position = slots[res.slot_index] if res.slot_index >= 0 else center.copy()
+        res.goal_point = res.slot_position
+        return center
+
+    def _coverage_goal(self, own, obstacles, neighbours, dt):
+        """Coverage mode: region and live team to the CoverageSearch, the own camera footprint marked, its goal
+        point (advancing only in automatic mode; the own position before a plan exists)."""
+        cov = self.coverage
+        if self.modes.recording:  # the centre moves with the drones: no region until it is recorded
+            return own[:2].copy()
+        cov.set_region(self.modes.search_center, self.modes.search_radius)
+        lost = self.safety_filter.separation.lost_timeout
+        if obstacles is None:
+            live = [n.name for n in neighbours]
+        else:
+            live = [o.name for o in obstacles if o.age <= lost]
+        cov.set_team([self.own_name] + live)
+        cov.mark(own, self.fixed_heading if self.heading_mode == "fixed" else self._heading)
+        goal = cov.goal(own[:2], dt if self.modes.automatic else 0.0)
+        return own[:2].copy() if goal is None else goal
 
     # -- the tick ---------------------------------------------------------------------------------------------
     def tick(self, own, neighbours, goal, detections, dt, objects=(), obstacles=None):
@@ -169,23 +210,14 @@ class FormationController:
                     observation = self.observation_model.term(objs, [n.position for n in neighbours])
         else:
             self._hold_point = None
-            self.search_phase = self.search_circle.agree(
-                self.search_phase,
-                [(n.search_phase, n.age) for n in neighbours],
-                modes.search_radius,
-                dt,
-                modes.automatic,
-            )
-            center = self.search_circle.virtual_point(modes.search_center, modes.search_radius, self.search_phase)
-            res.formation_radius = self.search_formation_radius
-            slots = slot_positions(center, res.formation_radius, res.num_slots, self.angle_offset)
-            res.slot_index = self.assign_slot(own_xy, neighbours, slots)
-            res.slot_position = slots[res.slot_index] if res.slot_index >= 0 else center.copy()
+            if self.coverage is None:
+                center = self._circle_goal(res, own_xy, neighbours, dt)
+            else:
+                center = None
+                res.goal_point = self._coverage_goal(own, obstacles, neighbours, dt)
             dets = np.asarray(detections, dtype=float).reshape(-1, 3)
             if not modes.ignore_detections and dets.shape[0] > 0:
                 res.goal_point = dets[:, :2].mean(axis=0)
-            else:
-                res.goal_point = res.slot_position
         res.formation_center = None if center is None else np.asarray(center, dtype=float)[:2].copy()
         self.slot_index = res.slot_index
         self.claimed_position = own_xy.copy()

@@ -67,6 +67,7 @@ def drone_state(msg):
         msg.search_radius,
         (msg.search_center.x, msg.search_center.y),
         msg.slot_index,
+        msg.coverage_fraction,
     )
 
 

@@ -70,6 +70,12 @@ def state_message(node):
     msg.automatic_search = modes.automatic
     msg.search_center = Point(modes.search_center[0], modes.search_center[1], 0.0)
     msg.search_radius = modes.search_radius
+    cov = node.controller.coverage
+    msg.search_mode = "circle" if cov is None else "coverage"
+    msg.coverage_fraction = _NAN if cov is None else cov.fraction
+    msg.searched_area = _NAN if cov is None or cov.map is None else cov.map.seen_area_m2
+    msg.coverage_epoch = 0 if cov is None else cov.epoch
+    msg.coverage_complete = cov is not None and cov.complete
     res = node.last_result
     msg.slot_index = res.slot_index if res is not None else -1
     msg.goal = point(None if res is None else _at_height(res.goal_point, node.controller.formation_height))

@@ -14,7 +14,8 @@ resulting state.
 Parameters: the table in motion_optimizer_params.
 
 Its claim, state and cost messages: motion_messages; the others' claims: neighbour_claims; failure counting and
-the hover fail-safe: motion_failsafe.
+the hover fail-safe: motion_failsafe; in coverage search mode (`search_mode`), the coverage maps shared on
+motion_optimizer/coverage: coverage_sharing.
 `motion_optimizer/markers` (published each control tick only while subscribed): markers.formation_markers.
 
 Fail-safe (issue 18): every input is checked against the bounds of parameter `input_bounds` (positions within the
@@ -40,6 +41,7 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.coverage_sharing import CoverageSharing
 from perception_formation.nodelets.motion_commands import MotionCommands
 from perception_formation.nodelets.motion_failsafe import MotionFailsafe
 from perception_formation.nodelets.motion_messages import claim_message, cost_message, state_message, with_reference
@@ -68,6 +70,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.goal_timeout = values["goal_timeout"]
         self.odometry_timeout = values["odometry_timeout"]
         self.detections_timeout = values["detections_timeout"]
+        self.coverage_rate = values["coverage/summary_rate"]
         self.controller = build_controller(values, self.uav_name, self.uav_names, self.private)
         self.bounds = self.load_input_bounds(self.controller.safety_filter.area)
         self._init_failsafe(values["failsafe/max_tick_failures"], self.relative("control_manager/hover"))
@@ -124,6 +127,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._guarded_tick(self._on_control_timer)),
             rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._guarded(self._on_state_timer, "the state timer")),
         ]
+        coverage = self.controller.coverage
+        self.coverage_sharing = None if coverage is None else CoverageSharing(self, coverage, self.coverage_rate)
         self._advertise_commands()
         self._publish_state()
         self.is_initialized = True
@@ -133,6 +138,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             timer.shutdown()
         if getattr(self, "sender", None) is not None:
             self.sender.stop()
+        if getattr(self, "coverage_sharing", None) is not None:
+            self.coverage_sharing.shutdown()
 
     # -- inputs ----------------------------------------------------------------------------------------------
     def _on_odometry(self, msg):
@@ -240,6 +247,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
             objects = self.objects[0] if fresh_objects else ()
             neighbours, obstacles = self.claims.neighbours(now), self.claims.obstacles(now)
+            if self.coverage_sharing is not None:
+                self.coverage_sharing.apply()
             try:
                 result = self.controller.tick(own, neighbours, goal, dets, dt, objects, obstacles)
             except FormationInputError as err:  # input the bounds let through: nothing is sent, the last holds

@@ -5,6 +5,8 @@ import math
 
 from perception_formation.control import motion_modes
 from perception_formation.control.cost import DEFAULT_WEIGHTS, CostWeights
+from perception_formation.control.coverage_path import Footprint
+from perception_formation.control.coverage_search import CoverageSearch
 from perception_formation.control.formation import ASSIGNMENTS
 from perception_formation.control.formation_controller import HEADING_MODES, FormationController
 from perception_formation.control.irprop import IRpropPlus
@@ -27,6 +29,7 @@ from perception_formation.safety_area import SafetyArea
 
 RPROP_KEYS = ("eta_plus", "eta_minus", "delta_max", "delta_min", "delta0")
 REFERENCE_OUTPUTS = ("service", "topic")
+SEARCH_MODES = ("circle", "coverage")
 
 
 def _d435(values):
@@ -36,6 +39,10 @@ def _d435(values):
 
 def _is_xy(c):
     return isinstance(c, list) and len(c) == 2 and all(isinstance(v, (int, float)) and math.isfinite(v) for v in c)
+
+
+def _is_polygon_or_empty(p):
+    return isinstance(p, list) and (p == [] or (len(p) >= 3 and all(_is_xy(c) for c in p)))
 
 
 PARAMS = (
@@ -111,6 +118,24 @@ PARAMS = (
     ),
     Param("search_circle/center", list, [0.0, 0.0], Rule(lambda c, _: _is_xy(c), "[x, y] in metres")),
     Param("search_circle/linear_speed", float, 0.222, nonnegative("[m/s]")),
+    Param("search_mode", str, "circle", one_of(SEARCH_MODES)),
+    Param("coverage/cell_size", float, 0.5, positive("[m] side of a coverage-map cell")),
+    Param(
+        "coverage/overlap",
+        float,
+        0.2,
+        Rule(lambda o, _: 0 <= o < 1, "in [0, 1): share of the seen strip that neighbouring lanes share"),
+    ),
+    Param("coverage/edge_margin", float, 0.3, nonnegative("[m] image border in which an object is not counted seen")),
+    Param("coverage/threshold", float, 0.99, within(0, 1, "coverage share at which the search is complete")),
+    Param("coverage/lookahead", float, 1.5, positive("[m] the goal point leads the drone by at most this")),
+    Param(
+        "coverage/polygon",
+        list,
+        [],
+        Rule(lambda p, _: _is_polygon_or_empty(p), "[] (the searching circle's disc) " "or >= 3 [x, y] points"),
+    ),
+    Param("coverage/summary_rate", float, 2.0, within(0, 100, "[Hz] coverage summary shared with the others")),
     Param("safety_area/polygon", list, [[-125.0, -125.0], [125.0, -125.0], [125.0, 125.0], [-125.0, 125.0]]),
     Param("safety_area/min_z", float, 0.5),
     Param("safety_area/max_z", float, 20.0),
@@ -154,11 +179,11 @@ def _optimizer(v, full_name):
     return FormationOptimizer(variant=v["variant"], iterations=v["optimisation/steps"], weights=weights, **rprop)
 
 
-def _observation_model(v, full_name):
-    """The observation term's model, or None while its weight is 0 (the camera is checked either way)."""
+def _camera(v, full_name):
+    """The controller's camera model (observation term and coverage footprint)."""
     camera = "observation/camera/"
     try:
-        sensor = RGBDSensorModel(
+        return RGBDSensorModel(
             *(v[camera + key] for key in ("fx", "fy", "cx", "cy", "width", "height")),
             pixel_sigma=v[camera + "pixel_sigma"],
             depth_sigma0=v[camera + "depth_sigma0"],
@@ -166,6 +191,11 @@ def _observation_model(v, full_name):
         )
     except ValueError as err:
         raise refused(full_name("observation/camera"), err)
+
+
+def _observation_model(v, full_name):
+    """The observation term's model, or None while its weight is 0 (the camera is checked either way)."""
+    sensor = _camera(v, full_name)
     if v["observation/weight"] <= 0:
         return None
     return ObservationModel(
@@ -199,6 +229,34 @@ def _safety_filter(v, full_name):
     )
 
 
+def _coverage_search(v, full_name, uav_name, area):
+    """The coverage search of search_mode coverage (lanes for the fixed heading), None in circle mode."""
+    if v["search_mode"] != "coverage":
+        return None
+    if v["heading_mode"] != "fixed":
+        raise ParamError(
+            "parameter %s = coverage needs %s = fixed (the lanes are planned for one heading), got %r"
+            % (full_name("search_mode"), full_name("heading_mode"), v["heading_mode"])
+        )
+    try:
+        return CoverageSearch(
+            uav_name,
+            Footprint(_camera(v, full_name), v["formation_height"]),
+            heading=v["heading"],
+            cell=v["coverage/cell_size"],
+            overlap=v["coverage/overlap"],
+            edge_margin=v["coverage/edge_margin"],
+            speed=v["search_circle/linear_speed"],
+            threshold=v["coverage/threshold"],
+            lookahead=v["coverage/lookahead"],
+            safety_area=area,
+            area_margin=v["safety_area/margin"],
+            polygon=v["coverage/polygon"] or None,
+        )
+    except ValueError as err:
+        raise refused(full_name("coverage"), err)
+
+
 def build_controller(v, uav_name, uav_names, full_name):
     """The FormationController the loaded values `v` describe; ParamError naming the parameters a part refuses.
     full_name(name) -> the full parameter name, for the messages."""
@@ -208,11 +266,12 @@ def build_controller(v, uav_name, uav_names, full_name):
         v["search_circle/max_radius"],
         v["search_circle/center"],
     )
+    safety_filter = _safety_filter(v, full_name)
     return FormationController(
         uav_name,
         uav_names,
         _optimizer(v, full_name),
-        _safety_filter(v, full_name),
+        safety_filter,
         modes=modes,
         search_circle=SearchCircle(v["search_circle/linear_speed"]),
         assignment=v["formation/assignment"],
@@ -222,4 +281,5 @@ def build_controller(v, uav_name, uav_names, full_name):
         heading_mode=v["heading_mode"],
         heading=v["heading"],
         observation_model=_observation_model(v, full_name),
+        coverage=_coverage_search(v, full_name, uav_name, safety_filter.area),
     )

@@ -18,11 +18,13 @@ NODE = textwrap.dedent(
 
     rospy.init_node("intra_node")
     intraprocess.install()
-    got, late = [], []
+    got, late, raw = [], [], []
     sent = [String(data="m%d" % k) for k in range(5)]
     pub = rospy.Publisher("/intra/a", String, queue_size=10)
     latched = rospy.Publisher("/intra/latched", String, queue_size=1, latch=True)
     sub = rospy.Subscriber("/intra/a", String, got.append, queue_size=10)
+    raw_pub = rospy.Publisher("/intra/raw", String, queue_size=10)
+    raw_sub = rospy.Subscriber("/intra/raw", rospy.AnyMsg, raw.append, queue_size=10)  # as subscribe_bounded
     latched_msg = String(data="latched")
     latched.publish(latched_msg)
     late_sub = rospy.Subscriber("/intra/latched", String, late.append, queue_size=1)
@@ -33,9 +35,10 @@ NODE = textwrap.dedent(
     local_counted = pub.get_num_connections()
     for msg in sent:
         pub.publish(msg)
+        raw_pub.publish(msg)
         time.sleep(0.05)
     deadline = time.time() + 5
-    while (len(got) < len(sent) or not late) and time.time() < deadline:
+    while (len(got) < len(sent) or len(raw) < len(sent) or not late) and time.time() < deadline:
         time.sleep(0.05)
     print(json.dumps({
         "same_objects": len(got) == len(sent) and all(a is b for a, b in zip(got, sent)),
@@ -44,6 +47,7 @@ NODE = textwrap.dedent(
         "counted": local_counted,
         "latched_same": bool(late) and late[0] is latched_msg,
         "callerid": got[0]._connection_header["callerid"] if got else None,
+        "raw": [String().deserialize(m._buff).data for m in raw],
     }))
     sys.stdout.flush()
     """
@@ -93,4 +97,5 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
     assert result["counted"] == 2  # get_num_connections() counts the in-process subscriber too
     assert result["latched_same"], result
     assert result["callerid"] == "/intra_node"
+    assert result["raw"] == ["m0", "m1", "m2", "m3", "m4"]  # an AnyMsg subscriber gets the serialised bytes
     assert echoed.decode().count("data:") == 5

@@ -5,13 +5,15 @@ through a TCP connection to its own process, serialised, copied through the kern
 `install()` (the manager calls it before loading components) a message published in the process is handed as the
 same object to the process's own subscribers of that topic, each on its own delivery thread with a queue of the
 subscriber's queue_size (oldest dropped), as rospy's per-connection threads do; subscribers in other processes
-still get it over TCPROS, and the process no longer opens TCP connections to itself.
+still get it over TCPROS, and the process no longer opens TCP connections to itself. A rospy.AnyMsg subscriber
+(Component.subscribe_bounded) gets the serialised bytes, as over TCPROS.
 
 The contract is that of a C++ nodelet's ConstPtr: a published message is not changed afterwards, and a received
 message is not changed by its receiver (several components may hold the same object).
 """
 
 import collections
+import io
 import threading
 
 import rospy
@@ -72,8 +74,19 @@ def _link(impl):
         return link
 
 
-def _compatible(impl, message):
-    return impl.data_class._md5sum == message._md5sum and impl.data_class._type == message._type
+def _for_subscriber(impl, message):
+    """What `impl` receives of `message`: the message itself, its serialised bytes as a rospy.AnyMsg for an AnyMsg
+    subscriber (Component.subscribe_bounded reads the size before deserialising), None for another type."""
+    if impl.data_class is rospy.AnyMsg:
+        buff = io.BytesIO()
+        message.serialize(buff)
+        raw = rospy.AnyMsg()
+        raw._buff = buff.getvalue()
+        raw._connection_header = message._connection_header
+        return raw
+    if impl.data_class._md5sum == message._md5sum and impl.data_class._type == message._type:
+        return message
+    return None
 
 
 def _stamp_header(message, resolved_name, latched):
@@ -98,10 +111,12 @@ def _local_subscriber(resolved_name):
 def deliver(publisher_impl, message):
     """Hand `message` to this process's subscribers of the publisher's topic."""
     impl = _local_subscriber(publisher_impl.resolved_name)
-    if impl is None or not _compatible(impl, message):
+    if impl is None:
         return
     _stamp_header(message, publisher_impl.resolved_name, publisher_impl.is_latch)
-    _link(impl).push(message)
+    received = _for_subscriber(impl, message)
+    if received is not None:
+        _link(impl).push(received)
 
 
 def install():
@@ -133,9 +148,10 @@ def install():
         add_callback(self, cb, cb_args)
         publisher = get_topic_manager().get_publisher_impl(self.resolved_name)
         if publisher is not None and publisher.is_latch and publisher.latch is not None:
-            if _compatible(self, publisher.latch):
-                _stamp_header(publisher.latch, self.resolved_name, True)
-                _link(self).push(publisher.latch, (cb, cb_args))
+            _stamp_header(publisher.latch, self.resolved_name, True)
+            received = _for_subscriber(self, publisher.latch)
+            if received is not None:
+                _link(self).push(received, (cb, cb_args))
 
     get_num_connections = topics.Publisher.get_num_connections
 

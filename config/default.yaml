@@ -66,7 +66,8 @@ motion_optimizer:
     overlap: 0.2                # share of the seen strip that neighbouring lanes share
     edge_margin: 0.3            # [m] image border in which an object does not count as seen
     threshold: 0.99             # coverage share at which the search is complete (the drones hold)
-    lookahead: 1.5              # [m] the goal point (moving at search_circle/linear_speed) leads the drone by <= this
+    lookahead: 3.0              # [m] the goal point (moving at search_circle/linear_speed) leads the drone by <= this
+    transit_speed: 1.0          # [m/s] of the goal point on the way from the drone to its first lane
     polygon: []                 # [[x, y], ...] a polygon region instead of the disc ([] = the disc)
     summary_rate: 2.0           # [Hz] coverage map shared on motion_optimizer/coverage
   safety_distance: 1.5          # [m] never send a reference closer than this to a fresh neighbour

@@ -65,7 +65,7 @@ def test_world_summary_is_the_centroid_of_the_detectable_objects():
 def test_the_launch_configuration_carries_every_option():
     args = parse_args(
         ["--uavs", "a", "b", "--world", "test_2", "--rtf", "0.5", "--seed", "4", "--mrs-profile", "1.5"]
-        + ["--search-speed", "0.3", "--drone-fail", "b:12"]
+        + ["--search-speed", "0.3", "--drone-fail", "b:12", "--search", "coverage"]
     )
     launch_args, configs = launch_configuration(args)
     assert launch_args == {"uav_names": "[a,b]", "world": "test_2", "rtf": 0.5, "seed": "4", "mrs_profile": "1.5"}
@@ -75,12 +75,21 @@ def test_the_launch_configuration_carries_every_option():
     )
     assert configs["custom_config"] == (
         "team_config.yaml",
-        {"motion_optimizer": {"search_circle": {"linear_speed": 0.3}}},
+        {"motion_optimizer": {"search_mode": "coverage", "search_circle": {"linear_speed": 0.3}}},
     )
+    assert parse_args([]).search == "circle"
 
 
 @pytest.mark.parametrize(
-    "argv", [["--search-speed", "0"], ["--centroid-lap-radius", "0.5"], ["--mrs-profile", "2.0"], ["--rtf", "nan"]]
+    "argv",
+    [
+        ["--search-speed", "0"],
+        ["--centroid-lap-radius", "0.5"],
+        ["--mrs-profile", "2.0"],
+        ["--rtf", "nan"],
+        ["--search", "spiral"],
+        ["--coverage-centroid-radius", "0.5"],
+    ],
 )
 def test_more_bad_options_are_refused(argv):
     with pytest.raises(SystemExit) as exit_info:

@@ -4,8 +4,9 @@ Every drone computes the same partition from what all drones share: the region (
 polygon, clipped to the safety area) and the sorted names of the live team members (from their claims). The
 plan's epoch counts the changes of either; a drone adopts a neighbour's higher epoch, so the team shows one
 number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
-where it is, behind a goal point moving at the search speed (held at most `lookahead` ahead of the drone, so a
-drone slowed by a neighbour or the safety filter does not lose its path). With its path done and its part not yet
+where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
+was to its first lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
+filter does not lose its path). With its path done and its part not yet
 wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
 The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
 """
@@ -68,14 +69,16 @@ class CoverageSearch:
         edge_margin=0.3,
         speed=0.444,
         threshold=0.99,
-        lookahead=1.5,
+        lookahead=3.0,
+        transit_speed=1.0,
         safety_area=None,
         area_margin=0.0,
         polygon=None,
     ):
-        for name, value, low in (("cell", cell, 0.0), ("speed", speed, 0.0), ("lookahead", lookahead, 0.0)):
-            if not (math.isfinite(value) and value > low):
-                raise ValueError("coverage %s must be finite and > %g, got %r" % (name, low, value))
+        checks = (("cell", cell), ("speed", speed), ("lookahead", lookahead), ("transit_speed", transit_speed))
+        for name, value in checks:
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError("coverage %s must be finite and > 0, got %r" % (name, value))
         if not (math.isfinite(threshold) and 0.0 < threshold <= 1.0):
             raise ValueError("coverage threshold must be in (0, 1], got %r" % (threshold,))
         self.own_name = own_name
@@ -84,6 +87,7 @@ class CoverageSearch:
         self.lanes = LanePlan(footprint, self.heading, overlap, edge_margin)
         self.edge_margin = float(edge_margin)
         self.cell, self.speed, self.threshold, self.lookahead = float(cell), float(speed), float(threshold), lookahead
+        self.transit_speed = float(transit_speed)
         self.safety_area, self.area_margin = safety_area, float(area_margin)
         self.polygon = None if polygon is None else np.asarray(polygon, dtype=float)
         self.region = None
@@ -181,7 +185,9 @@ class CoverageSearch:
             self.progress = 0.0
         if self.progress < self.path.length:
             s_drone = self.path.project(own_xy, self.progress - 2.0 * self.lookahead, self.progress + self.lookahead)
-            self.progress = min(self.progress + self.speed * max(dt, 0.0), s_drone + self.lookahead, self.path.length)
+            transit = len(self.path.points) > 1 and self.progress < self.path.cumulative[1]
+            step = (self.transit_speed if transit else self.speed) * max(dt, 0.0)
+            self.progress = min(self.progress + step, s_drone + self.lookahead, self.path.length)
             return self.path.point_at(self.progress)
         return self._cleanup_goal(own_xy)
 

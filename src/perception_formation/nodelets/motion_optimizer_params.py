@@ -128,7 +128,8 @@ PARAMS = (
     ),
     Param("coverage/edge_margin", float, 0.3, nonnegative("[m] image border in which an object is not counted seen")),
     Param("coverage/threshold", float, 0.99, within(0, 1, "coverage share at which the search is complete")),
-    Param("coverage/lookahead", float, 1.5, positive("[m] the goal point leads the drone by at most this")),
+    Param("coverage/lookahead", float, 3.0, positive("[m] the goal point leads the drone by at most this")),
+    Param("coverage/transit_speed", float, 1.0, positive("[m/s] of the goal point on the way to the first lane")),
     Param(
         "coverage/polygon",
         list,
@@ -249,6 +250,7 @@ def _coverage_search(v, full_name, uav_name, area):
             speed=v["search_circle/linear_speed"],
             threshold=v["coverage/threshold"],
             lookahead=v["coverage/lookahead"],
+            transit_speed=v["coverage/transit_speed"],
             safety_area=area,
             area_margin=v["safety_area/margin"],
             polygon=v["coverage/polygon"] or None,

@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from perception_formation.safety_area import SafetyArea
-from perception_formation.tools import metrics
+from perception_formation.tools import metrics, search_metrics
 from perception_formation.tools.bag import TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, world_objects
 
 #: Safety distance [m] when neither the command line nor the start event gives one.
@@ -142,6 +142,31 @@ class Analysis:
         self.grid = metrics.time_grid(list(self.paths.values()))
         self.m = self._compute(recs)
 
+    def _search_metrics(self, recs):
+        """The search phase (search to form_formation): its mode and duration, time until every true object was
+        detected, the area the cameras swept (both modes), and in coverage mode the drones' own coverage."""
+        tl = self.timeline
+        begin = tl.phase_start("search")
+        end = tl.phase_start("form_formation") or tl.flight_end or tl.bag_end
+        mode = next((e.get("mode") for e in self.data.events if e.get("event") == "search_start"), None)
+        det_t = np.concatenate([np.repeat(r.det_t, r.det_count) for r in recs.values()] or [np.zeros(0)])
+        det_p = [p for r in recs.values() for p in r.det_points]
+        self.swept = search_metrics.swept_map(list(self.paths.values()), begin, end)
+        self.coverage_union = search_metrics.union_of_summaries([s for r in recs.values() for s in r.cov_summaries])
+        finals = [r.cov_fraction[-1] for r in recs.values() if r.cov_fraction]
+        areas = [r.cov_region_area[-1] for r in recs.values() if r.cov_region_area]
+        return {
+            "search_mode": mode or "circle",
+            "search_duration_s": None if begin is None or tl.phase_start("form_formation") is None else end - begin,
+            "time_to_all_detected_s": search_metrics.time_to_all_detected(
+                [o["position"] for o in self.true_objects], det_t, det_p, begin
+            ),
+            "searched_area_m2": None if self.swept is None else self.swept.seen_area_m2,
+            "coverage_fraction": max(finals) if finals else None,
+            "coverage_region_area_m2": max(areas) if areas else None,
+            "coverage_seen_area_m2": None if self.coverage_union is None else self.coverage_union.seen_area_m2,
+        }
+
     def _compute(self, recs):
         tl, grid = self.timeline, self.grid
         m = {
@@ -196,6 +221,7 @@ class Analysis:
         m["e2e_latency_ms"] = metrics.latency_percentiles_ms(
             [t for r in recs.values() for t in r.ref_receive_t], [s for r in recs.values() for s in r.ref_stamp]
         )
+        m.update(self._search_metrics(recs))
         m["collisions"] = len(self.data.collisions)
         m["collision_events"] = self.data.collisions
 

@@ -21,6 +21,7 @@ DRONE_STACK_TOPICS = {
     "motion_optimizer/state": "state",
     "motion_optimizer/claim": "claim",
     "motion_optimizer/reference": "reference",
+    "motion_optimizer/coverage": "coverage",
 }
 
 #: Every per-drone topic the report reads: suffix -> kind.
@@ -67,6 +68,7 @@ class DroneRecord:
         self.state_t, self.state_cost, self.state_mode = [], [], []
         self.claim_t, self.claim_slot, self.claim_index = [], [], []
         self.ref_receive_t, self.ref_stamp, self.ref_p, self.ref_frame = [], [], [], []
+        self.cov_t, self.cov_fraction, self.cov_region_area, self.cov_summaries = [], [], [], []
 
     def add(self, uav, kind, msg, bag_t):
         """Append one message of `kind` (a value of DRONE_TOPICS) received at bag time `bag_t` [s]."""
@@ -104,6 +106,12 @@ class DroneRecord:
             self.ref_stamp.append(msg.header.stamp.to_sec())
             self.ref_p.append(_xyz(msg.reference.position))
             self.ref_frame.append(msg.header.frame_id)
+        elif kind == "coverage":
+            self.cov_t.append(_stamp_or(msg.header, bag_t))
+            self.cov_fraction.append(msg.coverage_fraction)
+            self.cov_region_area.append(msg.region_area)
+            seen = msg.seen if isinstance(msg.seen, bytes) else bytes(bytearray(msg.seen))
+            self.cov_summaries.append((msg.cell_size, msg.origin_i, msg.origin_j, msg.size_i, msg.size_j, seen))
 
 
 class BagData:

@@ -14,6 +14,7 @@ from perception_formation.tools import metrics
 FIGURES = (
     ("paths", "paths_3d.png", "Flown paths, start/end points and observations (thesis Fig. 5.5/5.6)"),
     ("top_view", "top_view.png", "Top view with slots, objects and safety area"),
+    ("coverage", "coverage.png", "Search coverage: the ground the cameras swept during the search phase (shaded)"),
     ("cost", "cost.png", "Cost over time (thesis Fig. 5.7)"),
     ("distance_to_centroid", "distance_to_centroid.png", "Distance to the fused centroid (thesis Fig. 5.8)"),
     ("centroid_error", "centroid_error.png", "Centroid error over time (ground truth)"),
@@ -44,6 +45,7 @@ def draw_figures(a, out):
     drawn = {
         "paths": _paths_3d(plt, a, colors, truth),
         "top_view": _top_view(plt, a, colors, truth),
+        "coverage": _coverage(plt, a, colors, truth),
     }
     for key, spec in _time_figures(a, colors).items():
         drawn[key] = _time_figure(plt, a.timeline, *spec)
@@ -129,6 +131,40 @@ def _top_view(plt, a, colors, truth):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title("Top view (o start, s end, + final slot)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _coverage(plt, a, colors, truth):
+    """Top view of the search phase: swept cells shaded (odometry and camera footprint), paths, true objects."""
+    swept = getattr(a, "swept", None)
+    if swept is None:
+        return None
+    r = swept.region
+    fig, ax = plt.subplots(figsize=(7, 7))
+    extent = (r.i0 * r.cell, (r.i0 + r.shape[0]) * r.cell, r.j0 * r.cell, (r.j0 + r.shape[1]) * r.cell)
+    ax.imshow(swept.seen.T, origin="lower", extent=extent, cmap="Greens", vmin=0, vmax=1.6, alpha=0.8)
+    begin = a.timeline.phase_start("search")
+    end = a.timeline.phase_start("form_formation") or a.timeline.flight_end
+    for u in a.uavs:
+        tr = a.paths[u]
+        keep = (tr.t >= (begin or -np.inf)) & (tr.t <= (end or np.inf))
+        if np.any(keep):
+            ax.plot(tr.p[keep, 0], tr.p[keep, 1], color=colors[u], lw=1.0, label=u)
+    if len(truth):
+        ax.plot(truth[:, 0], truth[:, 1], "k*", ms=10, label="true objects")
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(
+        "Search (%s): %.0f m^2 swept in %s s"
+        % (
+            a.m.get("search_mode", "?"),
+            swept.seen_area_m2,
+            "?" if a.m.get("search_duration_s") is None else "%.0f" % a.m["search_duration_s"],
+        )
+    )
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig

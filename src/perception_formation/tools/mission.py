@@ -1,9 +1,12 @@
 """The mission's state machine: take off, search, form the formation around the objects, hold it, land.
 
 Automates the thesis' operating procedure (§5.2.2) for any number of drones through the explicit-state services:
-take off all drones, record the centroid of their positions, switch motion on, search on an automatic circle
-widened step by step, then laps around the fused centroid, switch to form formation once the drones' estimates
-agree, wait until every drone holds its slot, hold, land. Every phase has a timeout; progress is printed; every
+take off all drones, record the centroid of their positions, switch motion on, search, switch to form formation
+once the drones' estimates agree, wait until every drone holds its slot, hold, land. The search (--search) is the
+thesis' automatic circle widened step by step, then laps around the fused centroid (circle), or the cooperative
+coverage search (coverage): the disc of --search-radius around the recorded centroid until the drones' merged
+coverage maps reach the threshold, then discs of --coverage-centroid-radius around the fused centroid while they
+find new objects. Every phase has a timeout; progress is printed; every
 phase and result is published as a JSON event on /mission/events for the bag. rospy must be initialised.
 """
 
@@ -17,7 +20,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from perception_formation.msg import CentroidEstimate, FormationClaim, MotionState
+from perception_formation.msg import CentroidEstimate, CoverageSummary, FormationClaim, MotionState
 from perception_formation.srv import GetState, SetFlag, SetFlagRequest, SetMode, SetSearchCircle
 from perception_formation.tools.bag import EVENTS_TOPIC, ODOMETRY_TOPICS
 from perception_formation.tools.team import TeamView
@@ -60,6 +63,7 @@ class Mission:
             (ODOMETRY_TOPICS[self.args.mrs_profile], Odometry, self.team.on_odometry),
             ("sens_fuse/estimate", CentroidEstimate, self.team.on_estimate),
             ("motion_optimizer/claim", FormationClaim, self.team.on_claim),
+            ("motion_optimizer/coverage", CoverageSummary, self.team.on_coverage),
         )
         for uav in self.args.uavs:
             for topic, kind, callback in topics:
@@ -163,19 +167,88 @@ class Mission:
         )
 
     def search(self):
-        """Automatic circle around the drones' recorded centroid, widened by --search-step after every lap in which
-        new objects were found; it ends after a lap that found nothing new (and at least one object is known), or
-        fails when the circle would exceed --search-radius without any object found."""
+        return self.coverage_search() if self.args.search == "coverage" else self.circle_search()
+
+    def start_search(self):
+        """Check that the drones search as --search says, record the centroid of their positions; the first drone's
+        state (with the recorded centre)."""
         self.enter("search")
+        for uav in self.args.uavs:
+            mode = self.proxies[(uav, "get_state")]().state.search_mode
+            if mode != self.args.search:
+                raise RuntimeError(
+                    "--search %s, but %s's motion_optimizer/search_mode is %r" % (self.args.search, uav, mode)
+                )
+        self.emit("search_start", mode=self.args.search)
         self.set_flag(SetFlagRequest.FLAG_RECORD, True)
         time.sleep(1.0)
         self.set_flag(SetFlagRequest.FLAG_RECORD, False)
-        radius = self.args.initial_search_radius
-        self.call_all("set_search_circle", True, radius, False, Point())
+        return self.proxies[(self.args.uavs[0], "get_state")]().state
+
+    def start_motion(self):
+        """Searching mode, ignore on, automatic and motion on."""
+
         self.call_all("set_mode", MotionState.MODE_SEARCHING)
         self.set_flag(SetFlagRequest.FLAG_IGNORE, True)
         self.set_flag(SetFlagRequest.FLAG_AUTOMATIC, True)
         self.set_flag(SetFlagRequest.FLAG_MOTION, True)
+
+    def cover(self, centre, radius, what, then=None):
+        """Every drone covers the disc of `radius` around `centre` (the same region for all: the centre is set
+        explicitly), then `then()` is called; True once every living drone's merged map is complete under a plan
+        newer than the last one shared before (a set circle equal to the current one is moved by 1 mm)."""
+        epoch = self.team.coverage_epoch() + 1
+        state = self.proxies[(self.args.uavs[0], "get_state")]().state
+        if (state.search_center.x, state.search_center.y, state.search_radius) == (centre[0], centre[1], radius):
+            centre = (centre[0] + 1e-3, centre[1])
+        self.call_all("set_search_circle", True, radius, True, Point(x=centre[0], y=centre[1]))
+        if then is not None:
+            then()
+        print(
+            "[mission] covering %s: a %.1f m disc around (%.2f, %.2f), %d objects known"
+            % (what, radius, centre[0], centre[1], self.team.objects_known()),
+            flush=True,
+        )
+        self.emit("coverage_region", center=[float(centre[0]), float(centre[1])], radius=float(radius))
+        timeout = max(1.0, self.args.duration - self.now())
+        if not self.wait_until(lambda: self.team.coverage_complete(epoch), timeout, "%s covered" % what):
+            self.result_reason = "%s not covered within --duration %.0f s" % (what, self.args.duration)
+            return False
+        fractions = self.team.coverage_fractions()
+        self.emit("coverage_complete", what=what, fractions=fractions)
+        print("[mission] %s covered: %s" % (what, self.team.progress()), flush=True)
+        return True
+
+    def coverage_search(self):
+        """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then discs of
+        --coverage-centroid-radius around the fused centroid while they find new objects (at most 3)."""
+        state = self.start_search()
+        centre = (state.search_center.x, state.search_center.y)
+        if not self.cover(centre, self.args.search_radius, "the search region", self.start_motion):
+            return False
+        for _ in range(3):
+            if self.team.objects_known() == 0:
+                self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
+                return False
+            if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
+                return False
+            centre, before = self.team.agreed_estimate()
+            if not self.cover(centre, self.args.coverage_centroid_radius, "the region around the fused centroid"):
+                return False
+            if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
+                return False
+            if self.team.objects_known() <= before:
+                return True
+        return True
+
+    def circle_search(self):
+        """Automatic circle around the drones' recorded centroid, widened by --search-step after every lap in which
+        new objects were found; it ends after a lap that found nothing new (and at least one object is known), or
+        fails when the circle would exceed --search-radius without any object found."""
+        self.start_search()
+        radius = self.args.initial_search_radius
+        self.call_all("set_search_circle", True, radius, False, Point())
+        self.start_motion()
         speed = rospy.get_param("/%s/motion_optimizer/search_circle/linear_speed" % self.args.uavs[0], 0.222)
         while not rospy.is_shutdown():
             before = self.team.objects_known()

@@ -37,10 +37,22 @@ def parse_args(argv):
         default=6.0,
         help="largest radius [m] of the searching circle before the search gives up",
     )
+    parser.add_argument(
+        "--search",
+        choices=("coverage", "circle"),
+        default="circle",
+        help="coverage: the cooperative coverage search; circle: the thesis' widening circle",
+    )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
     parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")
     parser.add_argument(
         "--centroid-lap-radius", type=float, default=4.0, help="[m] radius of the final laps around the fused centroid"
+    )
+    parser.add_argument(
+        "--coverage-centroid-radius",
+        type=float,
+        default=8.0,
+        help="[m] --search coverage: radius of the discs covered around the fused centroid after the search region",
     )
     parser.add_argument(
         "--search-speed",
@@ -66,6 +78,8 @@ def parse_args(argv):
         parser.error("--search-speed must be > 0")
     if not args.centroid_lap_radius >= 1.0:
         parser.error("--centroid-lap-radius must be >= 1")
+    if not args.coverage_centroid_radius >= 1.0:
+        parser.error("--coverage-centroid-radius must be >= 1")
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
     if not (args.rtf > 0 and math.isfinite(args.rtf)):
@@ -130,7 +144,7 @@ def launch_configuration(args):
         "sim_config": ("sim_faults.yaml", sim_fault_params(args)),
         "custom_config": (
             "team_config.yaml",
-            {"motion_optimizer": {"search_circle": {"linear_speed": args.search_speed}}},
+            {"motion_optimizer": {"search_mode": args.search, "search_circle": {"linear_speed": args.search_speed}}},
         ),
     }
     return launch_args, configs

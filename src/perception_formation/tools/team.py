@@ -1,4 +1,5 @@
-"""What the mission knows of the team: each drone's latest odometry, estimate and claim, and what they agree on.
+"""What the mission knows of the team: each drone's latest odometry, estimate, claim and coverage summary, and what
+they agree on.
 
 Filled from rospy callbacks (any thread) and read by the mission's state machine; it only reads message fields, so
 it is tested with plain stand-ins for the messages. A drone whose stack falls silent (no claim and no estimate for
@@ -27,6 +28,7 @@ class TeamView:
         self.position = {}
         self.estimate = {}
         self.claim = {}
+        self.coverage = {}  # uav -> its latest CoverageSummary (coverage search mode)
         self.last_heard = {}  # uav -> clock() of its newest claim or estimate
         self.dead = {}  # uav -> last heard, of the drones reported dead
 
@@ -44,6 +46,29 @@ class TeamView:
         with self.lock:
             self.claim[uav] = msg
             self.last_heard[uav] = self.clock()
+
+    def on_coverage(self, uav, msg):
+        with self.lock:
+            self.coverage[uav] = msg
+
+    def coverage_fractions(self):
+        """{uav: share of the search region its merged coverage map has seen} of the drones that shared one."""
+        with self.lock:
+            return {u: float(m.coverage_fraction) for u, m in self.coverage.items()}
+
+    def coverage_complete(self, epoch_at_least=0):
+        """Every living drone's latest coverage summary, of plan epoch >= `epoch_at_least`, says complete."""
+        with self.lock:
+            alive = [u for u in self.uavs if u not in self.dead]
+            return bool(alive) and all(
+                u in self.coverage and self.coverage[u].complete and self.coverage[u].epoch >= epoch_at_least
+                for u in alive
+            )
+
+    def coverage_epoch(self):
+        """The highest plan epoch any drone shared (0 before a summary)."""
+        with self.lock:
+            return max([int(m.epoch) for m in self.coverage.values()] or [0])
 
     def newly_dead(self, silence=SILENCE_S):
         """[(uav, last heard)] of the drones heard before and silent for more than `silence`, each reported once;
@@ -127,4 +152,9 @@ class TeamView:
         slots = " ".join("%s:%s" % (u, "-" if errors[u] is None else "%.2fm" % errors[u]) for u in self.uavs)
         died = self.died()
         dead = "".join(" %s died at t=%.1f s" % (u, died[u]) for u in self.uavs if u in died)
-        return "objects[%s] slot distance %s%s" % (objects, slots, dead)
+        fractions = self.coverage_fractions()
+        coverage = ""
+        if fractions:
+            shares = ",".join("%d%%" % math.floor(100.0 * fractions[u]) if u in fractions else "-" for u in self.uavs)
+            coverage = " coverage[%s]" % shares
+        return "objects[%s]%s slot distance %s%s" % (objects, coverage, slots, dead)

@@ -1,0 +1,89 @@
+"""The cooperative coverage search against its bound (issue 14): whole missions, ground truth from the world.
+
+Each run is the `mission` command (its own roscore, stub simulator and drone stacks) with --search coverage over
+the default world at the field speed 0.444 m/s, with N = 3 and N = 5 drones and SEEDS seeds each. From each run's
+metrics.json:
+
+- search_s_n*: the search phase (search start to the form-formation command), mean over the seeds;
+- ratio_to_bound_n*: search phase / bound, bound = covered area / (N * swath * speed), the time N drones sweeping
+  the camera's whole swath (the D435 model at 5 m: 5.2 m across the lanes) would need, ignoring turns and transits;
+  the covered area is the union of the regions the drones' maps covered (coverage_seen_area_m2); mean;
+- all_found_n*: share of the runs in which every detectable object was detected (time_to_all_detected_s known);
+- time_to_all_detected_s_n*: mean of the runs in which all were found.
+
+Set PF_BENCH_SEARCH_SEEDS to the number of seeds (default 5); PF_BENCH_SEARCH_TEAMS to e.g. "3" for one team.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "src"))
+
+from perception_formation.tools.search_metrics import coverage_bound_s, default_footprint  # noqa: E402
+
+#: run_all.py: no second run beside busy processes (each run loads the machine itself)
+LOADED = False
+SEEDS = int(os.environ.get("PF_BENCH_SEARCH_SEEDS", "5"))
+TEAMS = tuple(int(n) for n in os.environ.get("PF_BENCH_SEARCH_TEAMS", "3 5").split())
+SPEED = 0.444
+ROS_PY = "/usr/bin/python3"
+
+
+def one_mission(n, seed, out):
+    """metrics.json of one coverage mission (None when it wrote none)."""
+    uavs = ["uav%d" % (i + 1) for i in range(n)]
+    argv = ["rosrun", "perception_formation", "mission", "--search", "coverage", "--uavs"] + uavs
+    argv += ["--seed", str(seed), "--search-speed", str(SPEED), "--hold", "5", "--out", out]
+    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=3600)
+    path = os.path.join(out, "metrics.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as handle:
+        return json.load(handle)
+
+
+def figures_of(n, runs):
+    """The figures of one team size from its runs' metrics."""
+    swath = 2.0 * default_footprint().half_y
+    searches, ratios, found, times = [], [], [], []
+    for m in runs:
+        if m is None or m.get("search_duration_s") is None:
+            continue
+        searches.append(m["search_duration_s"])
+        bound = coverage_bound_s(m.get("coverage_seen_area_m2"), n, swath, SPEED)
+        if bound:
+            ratios.append(m["search_duration_s"] / bound)
+        found.append(m.get("time_to_all_detected_s") is not None)
+        if m.get("time_to_all_detected_s") is not None:
+            times.append(m["time_to_all_detected_s"])
+
+    def mean(values):
+        return round(sum(values) / len(values), 3) if values else None
+
+    return {
+        "runs_n%d" % n: len(runs),
+        "search_s_n%d" % n: mean(searches),
+        "ratio_to_bound_n%d" % n: mean(ratios),
+        "all_found_n%d" % n: mean([1.0 if f else 0.0 for f in found]),
+        "time_to_all_detected_s_n%d" % n: mean(times),
+    }
+
+
+def run():
+    figures = {"seeds": SEEDS, "speed_m_s": SPEED}
+    for n in TEAMS:
+        runs = []
+        for seed in range(SEEDS):
+            with tempfile.TemporaryDirectory(prefix="pf_bench_search_") as out:
+                runs.append(one_mission(n, seed, out))
+        figures.update(figures_of(n, runs))
+    return figures
+
+
+if __name__ == "__main__":
+    for key, value in run().items():
+        print("%-28s %s" % (key, value))

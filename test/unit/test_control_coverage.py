@@ -268,3 +268,34 @@ def test_complete_search_holds_and_bad_parameters_are_refused():
     for kwargs in ({"threshold": 0.0}, {"threshold": 1.5}, {"speed": 0.0}, {"cell": float("nan")}):
         with pytest.raises(ValueError):
             CoverageSearch("uav1", FOOTPRINT, **kwargs)
+
+
+def test_goal_waits_at_a_turn_for_the_drone_then_gives_up_after_the_corner_wait():
+    from perception_formation.control.coverage_search import CORNER_WAIT_S
+
+    s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE, lookahead=100.0, transit_speed=0.444)
+    s.set_region((0, 0), 6.0)
+    s.set_team(["uav1"])
+    start = np.array([0.0, 0.0])
+    s.goal(start, 0.0)
+    corner = s.path.points[1]  # the end of the transit: the first lane's start
+    for _ in range(200):  # the drone stays at the start: the goal point stops at the corner
+        g = s.goal(start, 0.2)
+        if s._waited > 0:
+            break
+    assert np.allclose(g, corner)
+    held = [s.goal(start, 0.2) for _ in range(int(CORNER_WAIT_S / 0.2) - 2)]
+    assert all(np.allclose(h, corner) for h in held)
+    for _ in range(5):
+        g = s.goal(start, 0.2)
+    assert not np.allclose(g, corner)  # let on after the wait
+    s2 = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE, lookahead=100.0, transit_speed=0.444)
+    s2.set_region((0, 0), 6.0)
+    s2.set_team(["uav1"])
+    s2.goal(start, 0.0)
+    for _ in range(200):
+        g = s2.goal(start, 0.2)
+        if s2._waited > 0:
+            break
+    g = s2.goal(s2.path.points[1] + [0.3, 0.0], 0.2)  # the drone arrives: the goal point goes on at once
+    assert not np.allclose(g, s2.path.points[1])

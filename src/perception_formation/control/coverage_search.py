@@ -6,7 +6,9 @@ plan's epoch counts the changes of either; a drone adopts a neighbour's higher e
 number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
 where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
 was to its first lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
-filter does not lose its path). With its path done and its part not yet
+filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of it,
+so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
+cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part not yet
 wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
 The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
 """
@@ -19,6 +21,10 @@ from perception_formation.control.coverage_map import CoverageMap
 from perception_formation.control.coverage_partition import partition
 from perception_formation.control.coverage_path import LanePlan, boustrophedon
 from perception_formation.control.coverage_region import CoverageRegion
+
+
+#: [s] the goal point waits at most this long at a turn for the drone to come close
+CORNER_WAIT_S = 5.0
 
 
 class Polyline:
@@ -71,11 +77,18 @@ class CoverageSearch:
         threshold=0.99,
         lookahead=3.0,
         transit_speed=1.0,
+        corner_tolerance=0.5,
         safety_area=None,
         area_margin=0.0,
         polygon=None,
     ):
-        checks = (("cell", cell), ("speed", speed), ("lookahead", lookahead), ("transit_speed", transit_speed))
+        checks = (
+            ("cell", cell),
+            ("speed", speed),
+            ("lookahead", lookahead),
+            ("transit_speed", transit_speed),
+            ("corner_tolerance", corner_tolerance),
+        )
         for name, value in checks:
             if not (math.isfinite(value) and value > 0):
                 raise ValueError("coverage %s must be finite and > 0, got %r" % (name, value))
@@ -88,6 +101,7 @@ class CoverageSearch:
         self.edge_margin = float(edge_margin)
         self.cell, self.speed, self.threshold, self.lookahead = float(cell), float(speed), float(threshold), lookahead
         self.transit_speed = float(transit_speed)
+        self.corner_tolerance = float(corner_tolerance)
         self.safety_area, self.area_margin = safety_area, float(area_margin)
         self.polygon = None if polygon is None else np.asarray(polygon, dtype=float)
         self.region = None
@@ -96,6 +110,8 @@ class CoverageSearch:
         self.epoch = 0
         self.path = None
         self.progress = 0.0
+        self._corner = 1  # index of the next path point the drone has to pass close by
+        self._waited = 0.0  # [s] the goal point has waited at that point
         self._region_spec = None
         self._hold = None
 
@@ -183,11 +199,20 @@ class CoverageSearch:
             waypoints = boustrophedon(unseen, self.cell, self.lanes, own_xy)
             self.path = Polyline(np.vstack([own_xy[None, :], waypoints]))
             self.progress = 0.0
+            self._corner, self._waited = 1, 0.0
         if self.progress < self.path.length:
             s_drone = self.path.project(own_xy, self.progress - 2.0 * self.lookahead, self.progress + self.lookahead)
             transit = len(self.path.points) > 1 and self.progress < self.path.cumulative[1]
             step = (self.transit_speed if transit else self.speed) * max(dt, 0.0)
-            self.progress = min(self.progress + step, s_drone + self.lookahead, self.path.length)
+            points = self.path.points
+            while self._corner < len(points) and (
+                np.linalg.norm(points[self._corner] - own_xy) <= self.corner_tolerance or self._waited > CORNER_WAIT_S
+            ):
+                self._corner += 1
+                self._waited = 0.0
+            cap = self.path.cumulative[self._corner] if self._corner < len(points) else self.path.length
+            self.progress = min(self.progress + step, s_drone + self.lookahead, cap)
+            self._waited = self._waited + dt if self.progress >= cap and dt > 0 else 0.0
             return self.path.point_at(self.progress)
         return self._cleanup_goal(own_xy)
 

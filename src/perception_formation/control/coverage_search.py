@@ -22,7 +22,6 @@ from perception_formation.control.coverage_partition import partition
 from perception_formation.control.coverage_path import LanePlan, boustrophedon
 from perception_formation.control.coverage_region import CoverageRegion
 
-
 #: [s] the goal point waits at most this long at a turn for the drone to come close
 CORNER_WAIT_S = 5.0
 

@@ -62,5 +62,6 @@ class MissionCoverageTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    ARGS = rospy.myargv()[1:]
+    # rostest adds --gtest_output=... (and rosunit --text): not mission options
+    ARGS = [a for a in rospy.myargv()[1:] if not a.startswith("--gtest_output") and a != "--text"]
     rostest.rosrun("perception_formation", "mission_coverage", MissionCoverageTest)

@@ -6,10 +6,10 @@ plan's epoch counts the changes of either; a drone adopts a neighbour's higher e
 number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
 where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
 was to its first lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
-filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of it,
-so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
-cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part not yet
-wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
+filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of
+it, so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
+cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part
+not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
 The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
 """
 

@@ -9,8 +9,8 @@ was to its first lane; held at most `lookahead` ahead of the drone, so a drone s
 filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of
 it, so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
 cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part
-not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone left).
-The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
+not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone
+left). The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
 """
 
 import math

@@ -77,3 +77,21 @@ def test_team_coverage_complete_needs_every_living_drone_at_the_epoch():
     team.on_claim("a", NS(slot_index=-1))
     assert team.newly_dead() == [("b", 0.0)]
     assert team.coverage_complete(3)
+
+
+def test_a_dead_drone_does_not_block_agreement_objects_or_slots():
+    clock = [0.0]
+    team = TeamView(["a", "b"], clock=lambda: clock[0])
+    est = NS(position=NS(x=1.0, y=1.0, z=0.0), num_objects=4, valid=True)
+    stale = NS(position=NS(x=3.0, y=1.0, z=0.0), num_objects=1, valid=True)
+    team.on_estimate("a", est)
+    team.on_estimate("b", stale)
+    assert team.agreed_estimate() is None and team.objects_known() == 1
+    clock[0] = 10.0
+    team.on_estimate("a", est)
+    team.newly_dead()
+    centre, n = team.agreed_estimate()
+    assert centre.tolist() == pytest.approx([1.0, 1.0]) and n == 4 and team.objects_known() == 4
+    team.on_odometry("a", NS(pose=NS(pose=NS(position=NS(x=0.0, y=0.0, z=5.0)))))
+    team.on_claim("a", NS(slot_index=0, slot_position=NS(x=0.1, y=0.0, z=5.0)))
+    assert team.all_in_slots(0.5)

@@ -58,8 +58,8 @@ class TeamView:
 
     def coverage_complete(self, epoch_at_least=0):
         """Every living drone's latest coverage summary, of plan epoch >= `epoch_at_least`, says complete."""
+        alive = self.alive()
         with self.lock:
-            alive = [u for u in self.uavs if u not in self.dead]
             return bool(alive) and all(
                 u in self.coverage and self.coverage[u].complete and self.coverage[u].epoch >= epoch_at_least
                 for u in alive
@@ -116,18 +116,24 @@ class TeamView:
         return errors
 
     def all_in_slots(self, tolerance):
-        """Every drone within `tolerance` [m] of its claimed slot."""
-        return all(e is not None and e < tolerance for e in self.slot_errors().values())
+        """Every living drone within `tolerance` [m] of its claimed slot."""
+        alive = self.alive()
+        return all(e is not None and e < tolerance for u, e in self.slot_errors().items() if u in alive)
 
     def estimates(self):
+        """The latest estimate of every drone not dead at the moment (a dead drone's last one is frozen)."""
         with self.lock:
-            return dict(self.estimate)
+            return {u: e for u, e in self.estimate.items() if u not in self.dead}
+
+    def alive(self):
+        with self.lock:
+            return [u for u in self.uavs if u not in self.dead]
 
     def agreed_estimate(self):
         """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree. An ageing
         estimate counts: the objects are static, and nobody seeing one at the moment does not make it wrong."""
         estimates = self.estimates()
-        if len(estimates) < len(self.uavs) or not all(e.valid for e in estimates.values()):
+        if len(estimates) < len(self.alive()) or not estimates or not all(e.valid for e in estimates.values()):
             return None
         points = np.array([[e.position.x, e.position.y] for e in estimates.values()])
         centre = points.mean(axis=0)
@@ -138,7 +144,7 @@ class TeamView:
     def objects_known(self):
         """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""
         estimates = self.estimates()
-        if len(estimates) < len(self.uavs):
+        if len(estimates) < len(self.alive()) or not estimates:
             return 0
         return min(e.num_objects if e.valid else 0 for e in estimates.values())
 

@@ -57,4 +57,6 @@
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-catkin-tools</test_depend>
   <test_depend>iproute2</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
 </package>

@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""Screenshot of `simulation.launch rviz:=true` under Xvfb, and what it must show (issue 16).
+
+Starts Xvfb (a free display), the simulation with RViz and rviz/simulation.rviz, lets the mission (`mission
+--attach`) take the drones off and search, waits until a drone's SensFuse has a valid estimate (so detections and
+ellipsoids are drawn) and some simulated seconds more, then takes a screenshot with ImageMagick's `import`.
+`check(image, log)` lists what is missing: each drone's colour (its body and camera footprint, from the stub
+simulator's markers), the detections' ellipsoids over the objects, a covariance ellipsoid of an estimate or goal,
+and RViz errors in its log.
+
+    source .catkin_ws/devel/setup.bash; /usr/bin/python3 tools/rviz_screenshot.py --out /tmp/rviz.png
+
+exits 1, naming what is missing, when a check fails. Not finished: no run on a loaded machine has reached a valid
+estimate yet, so the thresholds (MIN_PIXELS) are only checked against the hand-made docs/figures/rviz_simulation.png,
+and no test or make stage runs it.
+"""
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from perception_formation.nodelets.markers import DRONE_PALETTE, ESTIMATE_RGBA, GOAL_RGBA
+from perception_formation.tools.launcher import SystemLauncher, stop_process_group
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+UAVS = ["uav1", "uav2", "uav3"]
+#: RViz's background colour (rviz/simulation.rviz Global Options): the 3-D view is where it is
+BACKGROUND = (48, 48, 48)
+#: pixels of a colour class that count as "drawn"
+MIN_PIXELS = {"drone": 150, "detection": 15, "ellipsoid": 15}
+#: RViz log lines that are display errors
+ERROR_LINE = re.compile(r"\[ERROR\].*|.*\b(Error|error)\b.*(rviz|display|Display).*")
+
+
+def start_xvfb(size=(1400, 900)):
+    """Xvfb on a display it picks itself (-displayfd): (process, ':N')."""
+    read, write = os.pipe()
+    process = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write), "-screen", "0", "%dx%dx24" % size, "-nolisten", "tcp"],
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=os.setsid,
+    )
+    os.close(write)
+    number = b""
+    while not number.endswith(b"\n"):
+        chunk = os.read(read, 16)
+        if not chunk:
+            raise RuntimeError("Xvfb exited before it named its display")
+        number += chunk
+    os.close(read)
+    return process, ":" + number.decode().strip()
+
+
+def wait_until_detected(uavs, sim_seconds, timeout, mission):
+    """Wait until one drone's SensFuse estimate is valid and `sim_seconds` more simulated seconds have passed (the
+    mission, `mission --attach`, flies the drones meanwhile)."""
+    import rospy
+
+    from perception_formation.msg import CentroidEstimate
+
+    rospy.init_node("rviz_screenshot", anonymous=True, disable_signals=True)
+    valid = []
+    subs = [
+        rospy.Subscriber(
+            "/%s/sens_fuse/estimate" % uav, CentroidEstimate, lambda m: m.valid and valid.append(rospy.get_time())
+        )
+        for uav in uavs
+    ]
+    deadline = time.time() + timeout
+    while time.time() < deadline and not (valid and rospy.get_time() >= valid[0] + sim_seconds):
+        if mission.poll() is not None:
+            raise RuntimeError("the mission ended (exit %s) before the screenshot" % mission.returncode)
+        time.sleep(0.2)
+    for sub in subs:
+        sub.unregister()
+    if not valid:
+        raise RuntimeError("no drone's SensFuse had a valid estimate within %.0f s" % timeout)
+
+
+def screenshot(display, path):
+    subprocess.run(["import", "-display", display, "-window", "root", path], check=True)
+
+
+def _near(image, rgb, tolerance):
+    return np.all(np.abs(image.astype(int) - np.asarray(rgb)) <= tolerance, axis=-1)
+
+
+def view_region(image):
+    """The 3-D view: the rows and columns mostly of RViz's background colour (slices), or None."""
+    background = _near(image, BACKGROUND, 2)
+    rows = np.nonzero(background.mean(axis=1) > 0.3)[0]  # the panels' swatches and icons are far fewer
+    cols = np.nonzero(background.mean(axis=0) > 0.3)[0]
+    if rows.size < 100 or cols.size < 100:
+        return None
+    return slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1)
+
+
+def colour_counts(image):
+    """{class: pixels} in the 3-D view. drone <i>: its palette colour (unlit footprint lines, lit body);
+    detection: a magenta ellipsoid (alpha 0.6) over a red or blue object, R and B unequal (the magenta purple
+    objects have R = B); ellipsoid: the estimate's yellow or the goal's green blended over the background."""
+    region = view_region(image)
+    if region is None:
+        return {}
+    view = image[region].astype(int)
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    counts = {}
+    for index, uav in enumerate(UAVS):
+        colour = [255 * c for c in DRONE_PALETTE[index]]
+        counts["drone " + uav] = int(np.count_nonzero(_near(view, colour, 18)))
+    ratio = np.minimum(r, b) / np.maximum(np.maximum(r, b), 1)
+    counts["detection"] = int(np.count_nonzero((np.maximum(r, b) > 140) & (g < 70) & (ratio > 0.35) & (ratio < 0.8)))
+    yellow = [255 * c * ESTIMATE_RGBA[3] + BACKGROUND[0] * (1 - ESTIMATE_RGBA[3]) for c in ESTIMATE_RGBA[:3]]
+    green = [255 * c * GOAL_RGBA[3] + BACKGROUND[0] * (1 - GOAL_RGBA[3]) for c in GOAL_RGBA[:3]]
+    lit_yellow = (r > 120) & (g > 120) & (b < 0.5 * np.minimum(r, g)) & (np.abs(r - g) < 40)
+    counts["ellipsoid"] = int(np.count_nonzero(lit_yellow | _near(view, yellow, 30) | _near(view, green, 20)))
+    return counts
+
+
+def rviz_errors(log_text):
+    """The lines of the launch log that are RViz errors."""
+    lines = [line for line in log_text.splitlines() if "rviz" in line.lower() or line.startswith("[ERROR]")]
+    return [line for line in lines if ERROR_LINE.match(line)]
+
+
+def check(image, log_text):
+    """What the screenshot lacks (empty when everything is drawn and RViz logged no error)."""
+    counts = colour_counts(image)
+    if not counts:
+        return ["no RViz 3-D view (its background colour) in the screenshot"]
+    problems = []
+    for name, pixels in sorted(counts.items()):
+        need = MIN_PIXELS[name.split()[0]]
+        if pixels < need:
+            problems.append("%s: %d pixels of its colour, fewer than %d" % (name, pixels, need))
+    problems += ["RViz error: " + line for line in rviz_errors(log_text)]
+    return problems
+
+
+def take(out, sim_seconds=4.0, timeout=600.0, keep=None):
+    """Run the simulation with RViz under Xvfb, screenshot into `out`; returns the launch log's text."""
+    work = keep or tempfile.mkdtemp(prefix="rviz_screenshot_")
+    os.makedirs(work, exist_ok=True)
+    xvfb, display = start_xvfb()
+    os.environ["DISPLAY"] = display
+    os.environ.setdefault("LIBGL_ALWAYS_SOFTWARE", "1")
+    launcher = SystemLauncher(work, "perception_formation", "simulation.launch", {"rviz": "true"}, {})
+    try:
+        launcher.start()
+        launcher.wait_for_sim_time(60.0)
+        mission_log = open(os.path.join(work, "mission.log"), "w")
+        mission = subprocess.Popen(
+            ["rosrun", "perception_formation", "mission", "--attach", "--out", os.path.join(work, "mission")],
+            stdout=mission_log,
+            stderr=subprocess.STDOUT,
+            preexec_fn=os.setsid,
+        )
+        try:
+            wait_until_detected(UAVS, sim_seconds, timeout, mission)
+            time.sleep(3.0)  # RViz renders at 10 Hz in software: let it draw the last markers
+            screenshot(display, out)
+        finally:
+            stop_process_group(mission, timeout=20)
+            mission_log.close()
+    finally:
+        launcher.stop()
+        stop_process_group(xvfb, timeout=10)
+    with open(os.path.join(work, "launch.log")) as handle:
+        log_text = handle.read()
+    if keep is None:
+        shutil.rmtree(work, ignore_errors=True)
+    return log_text
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default=os.path.join(REPO, "docs", "figures", "rviz_simulation.png"))
+    parser.add_argument("--sim-seconds", type=float, default=4.0, help="after the first valid estimate")
+    parser.add_argument("--timeout", type=float, default=600.0, help="[s] of wall time for the drones to detect")
+    parser.add_argument("--keep", help="directory for the launch log and the ROS logs (default: removed)")
+    args = parser.parse_args()
+    log_text = take(args.out, args.sim_seconds, args.timeout, args.keep)
+    import cv2
+
+    image = cv2.cvtColor(cv2.imread(args.out), cv2.COLOR_BGR2RGB)
+    print("colour pixels in the 3-D view: %s" % colour_counts(image))
+    problems = check(image, log_text)
+    for problem in problems:
+        print("MISSING: " + problem)
+    print("screenshot: %s (%s)" % (args.out, "FAILED" if problems else "ok"))
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -65,7 +65,7 @@ def test_world_summary_is_the_centroid_of_the_detectable_objects():
 def test_the_launch_configuration_carries_every_option():
     args = parse_args(
         ["--uavs", "a", "b", "--world", "test_2", "--rtf", "0.5", "--seed", "4", "--mrs-profile", "1.5"]
-        + ["--search-speed", "0.3", "--drone-fail", "b:12"]
+        + ["--search-speed", "0.3", "--drone-fail", "b:12", "--search", "coverage"]
     )
     launch_args, configs = launch_configuration(args)
     assert launch_args == {"uav_names": "[a,b]", "world": "test_2", "rtf": 0.5, "seed": "4", "mrs_profile": "1.5"}
@@ -75,12 +75,21 @@ def test_the_launch_configuration_carries_every_option():
     )
     assert configs["custom_config"] == (
         "team_config.yaml",
-        {"motion_optimizer": {"search_circle": {"linear_speed": 0.3}}},
+        {"motion_optimizer": {"search_mode": "coverage", "search_circle": {"linear_speed": 0.3}}},
     )
+    assert parse_args([]).search == "circle"
 
 
 @pytest.mark.parametrize(
-    "argv", [["--search-speed", "0"], ["--centroid-lap-radius", "0.5"], ["--mrs-profile", "2.0"], ["--rtf", "nan"]]
+    "argv",
+    [
+        ["--search-speed", "0"],
+        ["--centroid-lap-radius", "0.5"],
+        ["--mrs-profile", "2.0"],
+        ["--rtf", "nan"],
+        ["--search", "spiral"],
+        ["--coverage-centroid-radius", "0.5"],
+    ],
 )
 def test_more_bad_options_are_refused(argv):
     with pytest.raises(SystemExit) as exit_info:
@@ -100,3 +109,25 @@ def test_the_command_lines_import_no_ros():
     env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
     proc = subprocess.run([sys.executable, "-c", check], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     assert proc.returncode == 0, proc.stdout.decode()
+
+
+def test_localisation_options_reach_the_simulator_only_when_given():
+    args = parse_args(["--localisation-offset", "1.0", "--localisation-drift", "0.02", "--drone-fail", "uav2:5"])
+    _, configs = launch_configuration(args)
+    assert configs["sim_config"][1] == {
+        "fault/drone_fail_uav": "uav2",
+        "fault/drone_fail_time": 5.0,
+        "localisation/offset_sigma": 1.0,
+        "localisation/drift_sigma": 0.02,
+    }
+    assert "localisation/offset_sigma" not in launch_configuration(parse_args([]))[1]["sim_config"][1]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--localisation-offset", "-1"], ["--localisation-drift", "nan"], ["--localisation-heading", "1.0"]],
+)
+def test_bad_localisation_options_are_refused(argv):
+    with pytest.raises(SystemExit) as exit_info:
+        parse_args(argv)
+    assert exit_info.value.code == 2

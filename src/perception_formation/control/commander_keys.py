@@ -33,8 +33,12 @@ STEP = 1.0
 #: number of drones that have a motion key (1..8; 9 and 0 are the radius keys)
 MOTION_KEYS = 8
 
-# One drone's state as the commander sees it (from MotionState). mode: SEARCHING/FORM_FORMATION; center: (x, y).
-DroneState = collections.namedtuple("DroneState", "mode motion ignore record automatic radius center slot")
+# One drone's state as the commander sees it (from MotionState). mode: SEARCHING/FORM_FORMATION; center: (x, y);
+# coverage: share of the search region seen in coverage search mode, NaN in circle mode.
+#: why: what keeps the drone from flying, from its MotionState (motion_off_reason, else hold_reason; '' = nothing)
+DroneState = collections.namedtuple(
+    "DroneState", "mode motion ignore record automatic radius center slot coverage why", defaults=(math.nan, "")
+)
 
 # One explicit command to one drone. kind "mode": value = SEARCHING/FORM_FORMATION; kind "flag": field = one of
 # FLAGS, value = bool; kind "radius": value = float [m]; kind "center": value = (x, y) [m].
@@ -231,15 +235,16 @@ _COLUMNS = (
     ("mode", lambda s: _SHORT_MODES.get(s.mode, "?%s" % s.mode)),
     ("motion", lambda s: _on(s.motion)),
     ("ignore", lambda s: _on(s.ignore)),
-    ("record", lambda s: _on(s.record)),
+    ("rec", lambda s: _on(s.record)),
     ("auto", lambda s: _on(s.automatic)),
     ("radius", lambda s: "%.2f" % s.radius),
     ("centre", lambda s: "(%.2f, %.2f)" % (s.center[0], s.center[1])),
     ("slot", lambda s: "%d" % s.slot),
+    ("cov", lambda s: "%d%%" % math.floor(100.0 * s.coverage) if math.isfinite(s.coverage) else "-"),
 )
 _SHORT_MODES = {SEARCHING: "searching", FORM_FORMATION: "formation"}
 # columns expected to be equal on every drone (motion is per drone, slots differ by design)
-_SHARED_COLUMNS = ("mode", "ignore", "record", "auto", "radius", "centre")
+_SHARED_COLUMNS = ("mode", "ignore", "rec", "auto", "radius", "centre")
 
 
 def diverging_columns(uav_names, states):
@@ -256,7 +261,8 @@ def format_state_table(uav_names, states, own=None, notes=None):
     """A compact table (< 80 columns), one row per drone, the own one marked `>`; a differing shared column is marked
     `*` in the header and in the rows.
 
-    notes: uav -> short text appended to the row (e.g. the answer of a refused command).
+    notes: uav -> short text appended to the row (e.g. the answer of a refused command); without one, the drone's
+    own `why` (what keeps it from flying) is appended.
     """
     notes = notes or {}
     diverging = set(diverging_columns(uav_names, states))
@@ -273,8 +279,9 @@ def format_state_table(uav_names, states, own=None, notes=None):
     lines = ["  ".join(text.ljust(width) for text, width in zip(header, widths)).rstrip()]
     for uav, row in zip(uav_names, rows):
         line = "  ".join(text.ljust(width) for text, width in zip(row, widths)).rstrip()
-        if notes.get(uav):
-            line += "  <- " + notes[uav]
+        note = notes.get(uav) or (states[uav].why if states.get(uav) is not None else "")
+        if note:
+            line += "  <- " + note
         lines.append(line)
     if diverging:
         lines.append("* drones differ in: " + ", ".join(sorted(diverging)))

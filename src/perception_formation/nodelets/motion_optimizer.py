@@ -14,7 +14,8 @@ resulting state.
 Parameters: the table in motion_optimizer_params.
 
 Its claim, state and cost messages: motion_messages; the others' claims: neighbour_claims; failure counting and
-the hover fail-safe: motion_failsafe.
+the hover fail-safe: motion_failsafe; in coverage search mode (`search_mode`), the coverage maps shared on
+motion_optimizer/coverage: coverage_sharing.
 `motion_optimizer/markers` (published each control tick only while subscribed): markers.formation_markers.
 
 Fail-safe (issue 18): every input is checked against the bounds of parameter `input_bounds` (positions within the
@@ -40,11 +41,14 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.coverage_sharing import CoverageSharing
+from perception_formation.nodelets.diagnostics import Diagnostics, motion_optimizer_report
 from perception_formation.nodelets.motion_commands import MotionCommands
 from perception_formation.nodelets.motion_failsafe import MotionFailsafe
 from perception_formation.nodelets.motion_messages import claim_message, cost_message, state_message, with_reference
 from perception_formation.nodelets.motion_optimizer_params import PARAMS, build_controller
 from perception_formation.nodelets.neighbour_claims import NeighbourClaims
+from perception_formation.nodelets.reconfigure import motion_optimizer_server
 from perception_formation.nodelets.reference_sender import ReferenceSender
 
 _WARN = 5.0
@@ -61,6 +65,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.uav_names = sorted(self.load_team())
         self.odometry_topic = self.relative(mrs_profile.profile(self.mrs_profile).odometry_topic)
         values = self.params(PARAMS)
+        self.param_values = values
         self.control_rate = values["rate/control"]
         self.state_rate = values["rate/state"]
         self.reference_output = values["reference_output"]
@@ -68,6 +73,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.goal_timeout = values["goal_timeout"]
         self.odometry_timeout = values["odometry_timeout"]
         self.detections_timeout = values["detections_timeout"]
+        self.coverage_rate = values["coverage/summary_rate"]
         self.controller = build_controller(values, self.uav_name, self.uav_names, self.private)
         self.bounds = self.load_input_bounds(self.controller.safety_filter.area)
         self._init_failsafe(values["failsafe/max_tick_failures"], self.relative("control_manager/hover"))
@@ -86,6 +92,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.last_result = None
         self.last_reference = None
         self._published_key = None
+        self.references_sent, self.last_filter_reason, self.diagnostic_refused = 0, "", 0  # for the diagnostics
 
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
@@ -124,15 +131,24 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._guarded_tick(self._on_control_timer)),
             rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._guarded(self._on_state_timer, "the state timer")),
         ]
+        coverage = self.controller.coverage
+        self.coverage_sharing = None if coverage is None else CoverageSharing(self, coverage, self.coverage_rate)
         self._advertise_commands()
         self._publish_state()
+        self.diagnostics = Diagnostics(self, motion_optimizer_report)
+        self.reconfigure = motion_optimizer_server(self, PARAMS, self.param_values)
         self.is_initialized = True
 
     def shutdown(self):
         for timer in getattr(self, "timers", []):
             timer.shutdown()
+        for part in (getattr(self, "diagnostics", None), getattr(self, "reconfigure", None)):
+            if part is not None:
+                part.shutdown()
         if getattr(self, "sender", None) is not None:
             self.sender.stop()
+        if getattr(self, "coverage_sharing", None) is not None:
+            self.coverage_sharing.shutdown()
 
     # -- inputs ----------------------------------------------------------------------------------------------
     def _on_odometry(self, msg):
@@ -240,6 +256,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             fresh_objects = self.objects is not None and now - self.objects[1] <= self.goal_timeout
             objects = self.objects[0] if fresh_objects else ()
             neighbours, obstacles = self.claims.neighbours(now), self.claims.obstacles(now)
+            if self.coverage_sharing is not None:
+                self.coverage_sharing.apply()
             try:
                 result = self.controller.tick(own, neighbours, goal, dets, dt, objects, obstacles)
             except FormationInputError as err:  # input the bounds let through: nothing is sent, the last holds
@@ -248,6 +266,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
                 return
             self.last_result = result
             if result.filter_reason:
+                self.last_filter_reason = result.filter_reason
                 rospy.logwarn_throttle(_WARN, "[%s] safety filter: %s" % (self.name, result.filter_reason))
             if result.lost_neighbours:
                 rospy.logwarn_throttle(
@@ -283,6 +302,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             self._publish_state()
 
     def _send_reference(self, position, heading, decision_stamp):
+        self.references_sent += 1
         header = Header(stamp=rospy.Time.now(), frame_id=self.world_frame)
         # The record copy is stamped with the newest measurement behind the goal (0 without one), so that
         # receive time minus stamp is the end-to-end latency from the camera image to this reference.

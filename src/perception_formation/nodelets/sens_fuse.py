@@ -6,17 +6,21 @@ stored; a timer at `rate/publish` lets the filter follow the network, and publis
 formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. Input outside the bounds (parameter
 `input_bounds`, and `input/max_future`, `input/max_age`, `max_object_height`; see fusion.input_validation) is dropped
 with a throttled warning naming the topic and the field, before anything is built from it; the array lengths are
-checked first, so the work per message is bounded. A clock jump backwards resets everything. Callbacks and the
-timer are guarded (nodelets.base.guarded).
+checked first, so the work per message is bounded. A clock jump backwards resets everything. A neighbour whose
+stamps lead the local clock by more than `input/clock_ahead` (its clock runs ahead: fix the clocks, README
+"Field deployment") is warned about and named on the latched `sens_fuse/clock_state` ('' = every clock agrees).
+Callbacks and the timer are guarded (nodelets.base.guarded).
 """
 
 import numpy as np
 import rospy
+from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import MarkerArray
 
 from perception_formation.fusion.centroid_fusion import DEFAULTS as FUSION_DEFAULTS
 from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, CentroidFusion, FusionConfig
+from perception_formation.fusion.clock_skew import ClockSkew
 from perception_formation.fusion.ellipsoid import confidence_scale
 from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
@@ -25,6 +29,8 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.diagnostics import Diagnostics, sens_fuse_report
+from perception_formation.nodelets.reconfigure import sens_fuse_server
 from perception_formation.params import Param, Rule, at_least, nonnegative, one_of, positive
 
 
@@ -56,6 +62,11 @@ PARAMS = (
     _Tunable("object_map/tentative_timeout", "tentative_timeout", float, positive("[s]")),
     _Tunable("object_map/localisation_noise", "localisation_noise", float, nonnegative("[m^2]")),
     _Tunable("object_map/association_noise", "association_noise", float, nonnegative("[m^2]")),
+    _Tunable("object_map/alignment/enabled", "alignment", bool),
+    _Tunable("object_map/alignment/inlier_radius", "align_inlier_radius", float, positive("[m]")),
+    _Tunable("object_map/alignment/min_shared", "align_min_shared", int, at_least(1, "objects")),
+    _Tunable("object_map/alignment/max_offset", "align_max_offset", float, positive("[m]")),
+    _Tunable("object_map/alignment/max_step", "align_max_step", float, positive("[m] per update")),
     _Tunable("max_object_height", "max_object_height", float, positive("[m] above the world origin")),
     _Tunable("formation/min_radius", "min_radius", float, positive("[m]")),
     _Tunable("formation/radius_scale", "radius_scale", float, nonnegative()),
@@ -64,6 +75,7 @@ PARAMS = (
     Param("input/max_future", float, 0.5, nonnegative("[s]")),
     Param("input/max_age", float, 2.0, positive("[s]")),
     Param("input/clock_jump", float, 1.0, nonnegative("[s]")),
+    Param("input/clock_ahead", float, 0.05, nonnegative("[s] a neighbour's stamp may lead the local clock by")),
 )
 #: parameter -> FusionConfig field
 CONFIG_FIELDS = {p.name: p.field for p in PARAMS if isinstance(p, _Tunable)}
@@ -108,15 +120,14 @@ class SensFuse(Component):
         self.bounds = self.load_input_bounds(
             max_future=v["input/max_future"], max_age=v["input/max_age"], max_object_height=v["max_object_height"]
         )
-        config = FusionConfig(
-            max_extrapolation=self.ageing_timeout,
-            bounds=self.bounds,
-            **{f: v[name] for name, f in CONFIG_FIELDS.items()},
-        )
+        config = self.fusion_config(v)
         mode, averaging = config.mode, config.averaging
         self.rate = v["rate/publish"]
         self.marker_scale = confidence_scale(v["marker_confidence"])
         self.clock = ClockWatch(v["input/clock_jump"])
+        self.clock_skew = ClockSkew(v["input/clock_ahead"])
+        self.clock_state = None
+        self.pub_clock_state = rospy.Publisher(self.private("clock_state"), String, queue_size=1, latch=True)
 
         self.fusion = CentroidFusion(self.uav_name, self.uav_names, config)
         self.last_detections = []
@@ -138,6 +149,9 @@ class SensFuse(Component):
             max_items=self.bounds.max_objects,
         )
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
+        self.heard, self.diagnostic_rejected = {}, 0  # neighbour -> ROS time of its last estimate; for diagnostics
+        self.diagnostics = Diagnostics(self, sens_fuse_report)
+        self.reconfigure = sens_fuse_server(self, PARAMS, v)
         rospy.loginfo(
             "[%s] mode %s, averaging %s, drones %s, world frame %s",
             self.name,
@@ -150,13 +164,23 @@ class SensFuse(Component):
 
     def shutdown(self):
         self.timer.shutdown()
+        self.diagnostics.shutdown()
+        self.reconfigure.shutdown()
         for sub in self.subs:
             sub.unregister()
         self.srv_clear.shutdown()
-        for pub in (self.pub_estimate, self.pub_goal, self.pub_markers):
+        for pub in (self.pub_estimate, self.pub_goal, self.pub_markers, self.pub_clock_state):
             pub.unregister()
 
     # -- helpers -----------------------------------------------------------------------------------------------
+    def fusion_config(self, v):
+        """The FusionConfig of the loaded parameter values `v` (start-up and reconfigure)."""
+        return FusionConfig(
+            max_extrapolation=v["ageing_timeout"],
+            bounds=self.bounds,
+            **{f: v[name] for name, f in CONFIG_FIELDS.items()},
+        )
+
     def _check_clock(self):
         """Reset on a clock jump backwards; call with the lock held. `now` is read here, under the lock: read
         before waiting for it, it would lag behind the time a callback that held the lock already saw."""
@@ -165,6 +189,18 @@ class SensFuse(Component):
             self.warn("clock", "clock jumped backwards to %.3f: estimate, memory and map reset" % now)
             self.fusion.clear()
             self.last_detections = []
+
+    def _watch_clock(self, other, stamp, now):
+        """A neighbour whose stamps lead the local clock: throttled warning, and sens_fuse/clock_state (latched,
+        '' = every clock agrees) says who and by how much."""
+        with self.lock:
+            ahead = self.clock_skew.observe(other, stamp, now)
+            state = self.clock_skew.describe()
+            changed, self.clock_state = state != self.clock_state, state
+        if ahead:
+            self.warn(("clock ahead", other), "%s's stamps run %.2f s ahead of this clock" % (other, stamp - now))
+        if changed:
+            self.pub_clock_state.publish(String(data=state))
 
     # -- callbacks ---------------------------------------------------------------------------------------------
     def on_detections(self, msg):
@@ -195,12 +231,15 @@ class SensFuse(Component):
         if msg.uav_name != other:
             self.drop(topic, "uav_name %r is not %s" % (msg.uav_name, other))
             return
+        self.heard[other] = rospy.get_time()
         if not msg.valid:
             return
         if not self.is_world_frame(msg.header.frame_id):
             self.drop(topic, "frame_id %r is not the world frame %s" % (msg.header.frame_id, self.world_frame))
             return
-        problem = inputs.problem_of_estimate(self.bounds, msg, rospy.get_time())
+        now = rospy.get_time()
+        self._watch_clock(other, msg.header.stamp.to_sec(), now)
+        problem = inputs.problem_of_estimate(self.bounds, msg, now)
         if problem is not None:
             self.drop(topic, problem)
             return

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from perception_formation.control.formation import hungarian_assignment, slot_positions
-from perception_formation.control.formation_controller import FormationController, Goal, Neighbour
+from perception_formation.control.formation_controller import FormationController, FormationTarget, Neighbour
 from perception_formation.control.motion_modes import FORM_FORMATION, MotionModes
 from perception_formation.control.optimizer import FormationOptimizer
 from perception_formation.control.safety_filter import SafetyFilter
@@ -71,7 +71,7 @@ def _control_ticks(n):
         modes.set_mode(FORM_FORMATION)
         controllers.append(FormationController(name, names, FormationOptimizer(), SafetyFilter(area), modes=modes))
     pos = np.column_stack([_start(n), np.full(n, 5.0)])
-    goal = Goal([GOAL[0], GOAL[1], 0.0], _radius(n))
+    goal = FormationTarget([GOAL[0], GOAL[1], 0.0], _radius(n))
     times = []
     for _ in range(TICKS):
         new = pos.copy()

@@ -4,7 +4,8 @@
 Each module exposes run() -> {figure: value}. Benchmarks print numbers; they never pass or fail on time. Every
 micro-benchmark runs twice, quiet and with two busy processes beside it (bench/load.py), and each figure X is also
 reported as X_loaded and X_loaded_ratio; a module with LOADED = False (bench_system and bench_search, which load
-the machine themselves) runs once. Like every node, the benchmarks use one BLAS thread (perception_formation.blas_threads).
+the machine themselves) runs once. Like every node, the benchmarks use one BLAS thread
+(perception_formation.blas_threads).
 """
 
 import datetime

@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 ROS_PY := /usr/bin/python3
 
-.PHONY: all bootstrap build test unit integration bench demo lint format clean cleanroom
+.PHONY: all bootstrap build test unit integration acceptance bench demo lint format clean cleanroom
 
 all: build
 
@@ -17,6 +17,9 @@ unit: build
 
 integration: build
 	@$(ROS_PY) tools/run_tests.py --only integration
+
+acceptance: build
+	@$(ROS_PY) tools/run_tests.py --only acceptance
 
 bench: build
 	@source .catkin_ws/devel/setup.bash && $(ROS_PY) bench/run_all.py

@@ -4,7 +4,8 @@
 Stages: ROS-free unit tests (pytest, test/unit), interface tests that need the built messages (pytest, test/ros),
 integration tests (rostest, each test/integration/*.test with its own roscore), the same unit tests under Python 3.8
 with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (when a Python 3.8 is present), a Python 3.8 syntax check of
-every Python file, and ruff. The summary gives passed/failed/skipped per stage; a stage whose tests were all skipped
+every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue targets not met yet, listed
+as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage; a stage whose tests were all skipped
 is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed. Run with the ROS interpreter;
 `make test` does.
 """
@@ -116,12 +117,16 @@ def print_summary(results):
     return 1 if total_failed else 0
 
 
+#: why the acceptance rostests are not part of `make test`
+ACCEPTANCE_NOTE = "not part of make test: issue targets these tests assert are not met yet, see test/acceptance"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--only",
         action="append",
-        choices=["unit", "ros", "integration", "py38", "lint"],
+        choices=["unit", "ros", "integration", "py38", "lint", "acceptance"],
         help="run only these stages (repeatable)",
     )
     parser.add_argument("-k", dest="pattern", help="integration: only .test files whose name contains this")
@@ -141,13 +146,17 @@ def main():
         code, out = run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"], env=env)
         results.append(pytest_stage("ros interfaces (pytest)", code, out))
 
-    if "integration" in stages:
-        for test_file in sorted(glob.glob(os.path.join(REPO, "test", "integration", "*.test"))):
+    for stage, timeout in (("integration", 900), ("acceptance", 1900)):
+        if stage not in stages:
+            continue
+        for test_file in sorted(glob.glob(os.path.join(REPO, "test", stage, "*.test"))):
             name = os.path.basename(test_file)
             if args.pattern and args.pattern not in name:
                 continue
-            code, out = run(["rostest", "--text", "perception_formation", name], env=env, timeout=900)
+            code, out = run(["rostest", "--text", "perception_formation", name], env=env, timeout=timeout)
             results.append(rostest_stage("rostest " + name, code, out))
+    if "acceptance" not in stages and not args.only:
+        results.append(Stage("acceptance (test/acceptance, `make acceptance`)", absent=ACCEPTANCE_NOTE))
 
     if "py38" in stages:
         code, out = run(["bash", os.path.join(REPO, "tools", "setup_py38.sh")], timeout=1200)

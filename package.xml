@@ -22,6 +22,7 @@
   <depend>nav_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>std_srvs</depend>
+  <depend>dynamic_reconfigure</depend>
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>mrs_msgs</exec_depend>
@@ -46,10 +47,13 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>tmux</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_aggregator</exec_depend>
 
   <!-- tools/dependencies.tsv lists the same keys (test/unit/test_dependency_manifest.py checks) and what has none -->
   <test_depend>rostest</test_depend>
   <test_depend>genpy</test_depend>
+  <test_depend>cv_bridge</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-catkin-tools</test_depend>

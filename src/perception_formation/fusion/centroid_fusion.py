@@ -19,7 +19,7 @@ from perception_formation.fusion.formation_radius import FormationRadius, spread
 from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
 from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
 from perception_formation.fusion.map_alignment import MapAlignment
-from perception_formation.fusion.network_filter import INFORMATION, NetworkFilter, SharedEstimate
+from perception_formation.fusion.network_filter import INFORMATION, INTERSECTION, KALMAN, NetworkFilter, SharedEstimate
 from perception_formation.fusion.object_map import MapObject, ObjectMap, map_centroid, merge_maps
 
 CENTROID_MEMORY = "centroid_memory"
@@ -32,6 +32,10 @@ PROCESS_NOISE = {CENTROID_MEMORY: 0.1, OBJECT_MAP: 1e-3}
 #: centroid_memory: the frame centroid's measurement noise [m^2] (the thesis' r = 5). The centroid of what is
 #: visible jumps whenever the visible subset changes, which only a large value absorbs.
 MEASUREMENT_NOISE = 5.0
+#: how the network filter fuses the mode's measurement: the frame centroid is independent of the neighbours'
+#: estimates (Kalman update, the thesis); the merged map's centroid already holds the neighbours' maps that their
+#: estimates were made of (covariance intersection, so it is not counted twice; docs/fusion.md).
+CORRECTION = {CENTROID_MEMORY: KALMAN, OBJECT_MAP: INTERSECTION}
 #: object_map: noise [m^2] added to the map centroid's own covariance, which already describes the measurement,
 #: so it only needs to be small (docs/fusion.md).
 ADDED_NOISE = 1e-3
@@ -110,6 +114,7 @@ class CentroidFusion:
             config.max_extrapolation,
             JumpConfirmingGate(config.gate_chi2, config.confirm_count),
             config.bounds,
+            CORRECTION[config.mode],
         )
         self.memory = CentroidMemory(config.memory_size)
         self.spreads = collections.deque(maxlen=config.memory_size)
@@ -146,6 +151,19 @@ class CentroidFusion:
             self.alignment.clear()
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
+
+    def retune(self, config):
+        """Apply a FusionConfig's in-flight tunables (gate, timeouts, noises, averaging) and keep the estimate, the
+        map and the neighbours; ValueError, and nothing changed, when a part refuses the config."""
+        CentroidFusion(self.filter.own_name, self.filter.uav_names, config)  # every part's checks, on a copy
+        f = self.filter
+        f.averaging, f.neighbour_timeout = config.averaging, float(config.neighbour_timeout)
+        f.max_extrapolation = float(config.max_extrapolation)
+        f.kf.q = float(config.q)
+        f.kf.Q = f.kf.q * np.eye(6)
+        f.gate = JumpConfirmingGate(config.gate_chi2, config.confirm_count)
+        self.map.gate_chi2 = float(config.gate_chi2)
+        self.config = config
 
     @property
     def extra_noise(self):

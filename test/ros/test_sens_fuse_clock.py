@@ -13,6 +13,7 @@ import pytest
 import rospy
 
 from perception_formation.msg import CentroidEstimate, Detection, DetectionArray
+from perception_formation.nodelets import sens_fuse as sens_fuse_module
 from perception_formation.nodelets.sens_fuse import SensFuse
 
 UAVS = ["uav1", "uav2", "uav3"]
@@ -66,6 +67,8 @@ def node(monkeypatch):
     for name in ("Publisher", "Subscriber", "Service", "Timer"):
         monkeypatch.setattr(rospy, name, _Fake)
     monkeypatch.setattr(rospy.Time, "now", staticmethod(clock.now))
+    # the dynamic_reconfigure server needs a master; this test has none
+    monkeypatch.setattr(sens_fuse_module, "sens_fuse_server", lambda *args: _Fake())
     component = SensFuse("/uav1/sens_fuse")
     component.initialize()
     component.lock = DelayedLock()

@@ -86,5 +86,6 @@ def state_message(node):
     msg.failsafe_hovers = node.failsafe_hovers
     msg.last_error = node.last_error
     msg.hold_reason = node.hold_reason
+    msg.motion_off_reason = "" if node.controller.modes.motion_enabled else getattr(node, "motion_off_reason", "")
     msg.last_reconfigure = node.reconfigure.last if getattr(node, "reconfigure", None) is not None else ""
     return msg

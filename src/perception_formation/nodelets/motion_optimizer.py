@@ -40,6 +40,8 @@ from perception_formation.msg import CentroidEstimate, DetectionArray, Formation
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
+from perception_formation.nodelets.control_readiness import PARAMS as READINESS_PARAMS
+from perception_formation.nodelets.control_readiness import ControlReadiness
 from perception_formation.nodelets.diagnostics import Diagnostics, motion_optimizer_report
 from perception_formation.nodelets.motion_commands import MotionCommands
 from perception_formation.nodelets.motion_failsafe import MotionFailsafe
@@ -75,6 +77,7 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.bounds = self.load_input_bounds(self.controller.safety_filter.area)
         self._init_failsafe(values["failsafe/max_tick_failures"], self.relative("control_manager/hover"))
         self.claims = NeighbourClaims(self, self.bounds, len(self.uav_names), values["claim_timeout"])
+        self.readiness_values = self.params(READINESS_PARAMS)
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def initialize(self):
@@ -90,6 +93,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.last_reference = None
         self._published_key = None
         self.references_sent, self.last_filter_reason, self.diagnostic_refused = 0, "", 0  # for the diagnostics
+        self.motion_off_reason = ""  # why the drone switched its motion off itself (refusals in a row)
+        self.readiness = ControlReadiness(self, self.readiness_values)
 
         self.pub_claim = rospy.Publisher(self.private("claim"), FormationClaim, queue_size=1)
         self.pub_state = rospy.Publisher(self.private("state"), MotionState, queue_size=1, latch=True)
@@ -100,7 +105,9 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         self.sender = None
         self.pub_reference = None
         if self.reference_output == "service":
-            self.sender = ReferenceSender(reference_name, self.reference_timeout, self.name)
+            self.sender = ReferenceSender(
+                reference_name, self.reference_timeout, self.name, self._guarded(self._on_answer, "a reference answer")
+            )
         else:
             self.pub_reference = rospy.Publisher(reference_name, ReferenceStamped, queue_size=1)
 
@@ -137,7 +144,11 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
     def shutdown(self):
         for timer in getattr(self, "timers", []):
             timer.shutdown()
-        for part in (getattr(self, "diagnostics", None), getattr(self, "reconfigure", None)):
+        for part in (
+            getattr(self, "diagnostics", None),
+            getattr(self, "reconfigure", None),
+            getattr(self, "readiness", None),
+        ):
             if part is not None:
                 part.shutdown()
         if getattr(self, "sender", None) is not None:
@@ -270,13 +281,17 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
                     ),
                 )
             motion = self.controller.modes.motion_enabled
-            send = motion and result.reference is not None
+            if motion:
+                self.motion_off_reason = ""
+            not_ready = self.readiness.hold_reason(now) if motion else ""  # MRS diagnostics: flying normally?
+            send = motion and result.reference is not None and not not_ready
             if send:
                 self.last_reference = result.reference
             self._publish_claim(own, result)
             self._publish_cost(result)
             self._set_hold_reason(
-                "safety filter refused even holding: %s" % result.filter_reason if motion and not send else ""
+                not_ready
+                or ("safety filter refused even holding: %s" % result.filter_reason if motion and not send else "")
             )
             if self.controller.modes.key() != self._published_key:
                 self._publish_state()
@@ -285,6 +300,18 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             self.pub_markers.publish(markers)
         if send:
             self._send_reference(result.reference, result.heading, decision_stamp)
+
+    def _on_answer(self, success, message):
+        """The control manager's answer to a reference: after control_manager/max_refusals refusals in a row motion
+        goes off, and the state (and so the ModeCommander's table) says why."""
+        reason = self.readiness.on_answer(success, message)
+        if not reason:
+            return
+        with self.lock:
+            self.controller.modes.set_flag("motion", False)
+            self.motion_off_reason = self.last_error = reason
+            self._publish_state()
+        rospy.logerr("[%s] %s" % (self.name, reason))
 
     def _set_hold_reason(self, reason):
         """The state's hold_reason, published at once when it changes (under the lock)."""

@@ -280,11 +280,12 @@ def test_field_session_is_wired(master, nimbro, custom_config, profile, with_cus
         assert pkg in era, "%s is not a package of MRS %s" % (pkg, profile)
     assert any(name == "core.launch" for _, name in named) and any(name == "run_nimbro.py" for _, name in named)
 
-    # this package's launch lines: uav.launch with the profile's RUN_TYPE (and config file) and the camera mount
+    # this package's launch lines: uav.launch with the profile's RUN_TYPE (and config file), the camera mount (and the
+    # diagnostics aggregator since the tooling merge); every one of them runs below
     assert env["RUN_TYPE"] == {"1.0": "uav", "1.5": "realworld"}[profile]
     assert os.path.exists(os.path.join(REPO, "config", env["RUN_TYPE"] + ".yaml"))
     assert (
-        len(ours) == 2
+        len(ours) >= 2
         and any("uav.launch" in line for line in ours)
         and any("camera_mount.launch" in line for line in ours)
     )

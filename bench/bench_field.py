@@ -4,7 +4,7 @@
 Three drones fly circles of growing radius over a world's objects at 5 m (a downward camera seeing 3.2 m around
 the drone, 5 Hz, detection noise as fusion.evaluation), each with the stub simulator's localisation error
 (sim.localisation: constant offset N(0, sigma^2) per axis plus a 0.01 m/sqrt(s) drift, seeded): its detections
-are in its own estimated frame. Estimates and maps are exchanged at 5 Hz. Over the last 10 s of 75 s:
+are in its own estimated frame. Estimates and maps are exchanged at 5 Hz. Over the last 8 s of 45 s:
 - centroid_err: |goal - own bias - true centroid| [m], mean over drones and samples: the error in the frame the drone
   flies in (its references are in its estimated frame, so this is how far its formation truly is off the objects);
 - duplicates: objects of the merged map beyond the true detectable ones, mean over drones and samples;
@@ -39,8 +39,8 @@ ALTITUDE = 5.0
 FOOTPRINT = 3.2
 CAMERA_DT = 0.2
 EXCHANGE_DT = 0.2
-DURATION = 75.0
-MEASURE_FROM = 65.0
+DURATION = 45.0
+MEASURE_FROM = 37.0
 DRIFT = 0.01
 
 
@@ -50,8 +50,8 @@ def _world(name):
 
 
 def _position(k, t, centre, max_radius):
-    """Drone k on a circle whose radius grows from 1 m to max_radius over the first 50 s."""
-    radius = 1.0 + (max_radius - 1.0) * min(1.0, t / 50.0)
+    """Drone k on a circle whose radius grows from 1 m to max_radius over the first 30 s."""
+    radius = 1.0 + (max_radius - 1.0) * min(1.0, t / 30.0)
     angle = 2.0 * np.pi * t / 30.0 + 2.0 * np.pi * k / DRONES
     return np.array([centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), ALTITUDE])
 

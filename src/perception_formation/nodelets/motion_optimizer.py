@@ -37,7 +37,14 @@ from visualization_msgs.msg import MarkerArray
 from perception_formation import mrs_profile
 from perception_formation.control.formation import FormationInputError
 from perception_formation.control.formation_controller import FormationTarget
-from perception_formation.msg import CentroidEstimate, DetectionArray, FormationClaim, FormationGoal, MotionState
+from perception_formation.msg import (
+    CentroidEstimate,
+    CoverageSummary,
+    DetectionArray,
+    FormationClaim,
+    FormationGoal,
+    MotionState,
+)
 from perception_formation.nodelets import inputs
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
@@ -140,6 +147,10 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
         ]
         coverage = self.controller.coverage
         self.coverage_sharing = None if coverage is None else CoverageSharing(self, coverage, self.coverage_rate)
+        # advertised in circle mode too (nothing is sent), so that the relays of tmux/uav/nimbro.yaml find it
+        self.pub_idle_coverage = (
+            rospy.Publisher(self.private("coverage"), CoverageSummary, queue_size=1) if coverage is None else None
+        )
         self._advertise_commands()
         self._publish_state()
         self.diagnostics = Diagnostics(self, motion_optimizer_report)

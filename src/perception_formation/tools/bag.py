@@ -36,10 +36,12 @@ RTF_TOPIC = "/stub_sim/real_time_factor"
 
 GLOBAL_TOPICS = (EVENTS_TOPIC, TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, COLLISIONS_TOPIC, RTF_TOPIC)
 
-#: Global topics the mission records (the world description is latched once at start and not needed).
+#: Global topics the mission records (the world description too: latched, it carries the safety area when the
+#: start event is missing).
 RECORDED_GLOBAL_TOPICS = (
     EVENTS_TOPIC,
     TRUTH_OBJECTS_TOPIC,
+    TRUTH_WORLD_TOPIC,
     "/stub_sim/ground_truth/uav_poses",
     COLLISIONS_TOPIC,
     RTF_TOPIC,

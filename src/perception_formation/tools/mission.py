@@ -82,10 +82,12 @@ class Mission:
             raise RuntimeError("no odometry from %s within %.0f s" % (", ".join(missing), timeout))
 
     def wait_for_recorder(self, timeout):
-        """Give the bag recorder up to `timeout` [s] to subscribe to the events."""
+        """Give the bag recorder up to `timeout` [s] to subscribe to the events; False if it did not (the start
+        event, which the report needs, would then be lost)."""
         deadline = time.time() + timeout
         while self.events.get_num_connections() == 0 and time.time() < deadline:
             time.sleep(0.1)
+        return self.events.get_num_connections() > 0
 
     @staticmethod
     def now():

@@ -24,6 +24,11 @@ PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os
 WORLDS_DIR = os.path.join(PACKAGE_DIR, "config", "worlds")
 
 
+#: wall seconds the bag recorder may take to subscribe (rosbag starts slowly on a loaded machine; a mission.test
+#: bag once began 40 s late and lost the start event with its safety area)
+RECORDER_TIMEOUT = 120.0
+
+
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog="mission", description=__doc__.splitlines()[0])
     parser.add_argument("--uavs", nargs="+", default=["uav1", "uav2", "uav3"], help="drone names (any number)")
@@ -207,7 +212,8 @@ def main(argv=None):
         mission = Mission(args)
         mission.connect(timeout=120.0)
         recorder.start()
-        mission.wait_for_recorder(timeout=15.0)
+        if not mission.wait_for_recorder(timeout=RECORDER_TIMEOUT):
+            print("[mission] warning: rosbag record did not subscribe within %.0f s" % RECORDER_TIMEOUT, flush=True)
         safety_distance = rospy.get_param(
             "/%s/motion_optimizer/safety_distance" % args.uavs[0], DEFAULT_SAFETY_DISTANCE
         )

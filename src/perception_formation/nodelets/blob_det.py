@@ -204,8 +204,8 @@ class BlobDet(Component):
 
     # -- callbacks ---------------------------------------------------------------------------------------------
     def on_camera_info(self, msg):
-        if not self.is_initialized:
-            return
+        # no is_initialized guard: everything used here exists before the subscriber, and a latched camera_info
+        # (a bag, a static camera) that arrives while initialize() finishes would otherwise be lost for good
         problem = inputs.problem_of_camera_info(self.bounds, msg)
         if problem is not None:
             self.drop(self.info_topic, problem)

@@ -36,8 +36,10 @@
     <param name="sens_fuse/mrs_profile" value="$(arg mrs_profile)" type="str"/>
     <param name="motion_optimizer/mrs_profile" value="$(arg mrs_profile)" type="str"/>
 
+    <!-- add_analyzers starts with "#!/usr/bin/env python3": the launch prefix runs it with the ROS interpreter
+         whatever python3 comes first on the PATH (a pyenv Python has no bondpy) -->
     <node if="$(arg diagnostics)" pkg="diagnostic_aggregator" type="add_analyzers" name="diagnostics_group"
-          output="log">
+          output="log" launch-prefix="/usr/bin/python3">
       <rosparam command="load" file="$(find perception_formation)/config/diagnostics_uav.yaml" subst_value="true"/>
     </node>
 

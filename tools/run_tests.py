@@ -5,8 +5,8 @@ Stages: ROS-free unit tests (pytest, test/unit), interface tests that need the b
 integration tests (rostest, each test/integration/*.test with its own roscore), the same unit tests under Python 3.8
 with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (when a Python 3.8 is present), a Python 3.8 syntax check of
 every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue targets not met yet, listed
-as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage; a stage whose tests were all skipped
-is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed. Run with the ROS interpreter;
+as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage; a stage whose tests were
+all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed. Run with the ROS interpreter;
 `make test` does.
 """
 

@@ -73,11 +73,15 @@ class NodeletManagerTest(unittest.TestCase):
     def test_one_process_per_managed_drone(self):
         self._wait_for_graph()
         nodes = rosnode.get_node_names()
+        for uav in MANAGED + STANDALONE:
+            # diagnostic_aggregator's add_analyzers is its own process on every drone, managed or not: it holds the
+            # bond that keeps the drone's analyzer group loaded in the aggregator
+            self.assertIn("/%s/diagnostics_group" % uav, nodes)
         for uav in MANAGED:
-            own = [n for n in nodes if n.startswith("/%s/" % uav)]
+            own = [n for n in nodes if n.startswith("/%s/" % uav) and n != "/%s/diagnostics_group" % uav]
             self.assertEqual(own, ["/%s/pf_manager" % uav])
         for uav in STANDALONE:
-            own = sorted(n for n in nodes if n.startswith("/%s/" % uav))
+            own = sorted(n for n in nodes if n.startswith("/%s/" % uav) and n != "/%s/diagnostics_group" % uav)
             self.assertEqual(own, ["/%s/blob_det" % uav, "/%s/motion_optimizer" % uav, "/%s/sens_fuse" % uav])
 
 

@@ -14,6 +14,7 @@
   <arg name="record" default="false" doc="record a rosbag of the mission topics"/>
   <arg name="bag" default="$(env HOME)/.ros/perception_formation.bag"/>
   <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find perception_formation)/rviz/simulation.rviz"/>
   <arg name="diagnostics" default="true" doc="diagnostic_aggregator: /diagnostics_agg, one group per drone"/>
 
   <!-- one BLAS thread per node: the nodes' tiny matrices only make BLAS threads spin (docs/performance.md) -->
@@ -53,5 +54,5 @@
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="pf_record" output="log"
         args="-O $(arg bag) -e '/[^/]+/(blob_det/detections|sens_fuse/estimate|sens_fuse/goal|motion_optimizer/state|motion_optimizer/claim|motion_optimizer/reference|odometry/odom_main|estimation_manager/odom_main)|/stub_sim/.*|/mission/events' -x '.*image.*'"/>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find perception_formation)/rviz/simulation.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
 </launch>

@@ -2,12 +2,13 @@
 """`make test`: every test stage of the package, one summary, non-zero exit on any failure or when nothing ran.
 
 Stages: ROS-free unit tests (pytest, test/unit), interface tests that need the built messages (pytest, test/ros),
-integration tests (rostest, each test/integration/*.test with its own roscore), the same unit tests under Python 3.8
-with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (when a Python 3.8 is present), a Python 3.8 syntax check of
-every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue targets not met yet, listed
-as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage; a stage whose tests were
-all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed. Run with the ROS interpreter;
-`make test` does.
+integration tests (rostest, each test/integration/*.test with its own roscore), the RViz screenshot test
+(tools/rviz_screenshot.py: the simulation with RViz under Xvfb; the screenshot stays in output/test/), the same
+unit tests under Python 3.8 with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (when a Python 3.8 is present), a
+Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue
+targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
+a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
+Run with the ROS interpreter; `make test` does.
 """
 
 import argparse
@@ -126,12 +127,12 @@ def main():
     parser.add_argument(
         "--only",
         action="append",
-        choices=["unit", "ros", "integration", "py38", "lint", "acceptance"],
+        choices=["unit", "ros", "integration", "rviz", "py38", "lint", "acceptance"],
         help="run only these stages (repeatable)",
     )
     parser.add_argument("-k", dest="pattern", help="integration: only .test files whose name contains this")
     args = parser.parse_args()
-    stages = args.only or ["unit", "ros", "integration", "py38", "lint"]
+    stages = args.only or ["unit", "ros", "integration", "rviz", "py38", "lint"]
     env = ros_env()
     results = []
 
@@ -157,6 +158,16 @@ def main():
             results.append(rostest_stage("rostest " + name, code, out))
     if "acceptance" not in stages and not args.only:
         results.append(Stage("acceptance (test/acceptance, `make acceptance`)", absent=ACCEPTANCE_NOTE))
+
+    if "rviz" in stages:
+        shot = os.path.join(REPO, "output", "test", "rviz_screenshot.png")
+        os.makedirs(os.path.dirname(shot), exist_ok=True)
+        code, out = run(
+            [sys.executable, os.path.join(REPO, "tools", "rviz_screenshot.py"), "--out", shot], env=env, timeout=900
+        )
+        results.append(
+            Stage("rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO), int(code == 0), int(code != 0))
+        )
 
     if "py38" in stages:
         code, out = run(["bash", os.path.join(REPO, "tools", "setup_py38.sh")], timeout=1200)

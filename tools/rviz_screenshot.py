@@ -1,5 +1,21 @@
 #!/usr/bin/python3
-"""Screenshot of `simulation.launch rviz:=true` under Xvfb, and what it must show (issue 16).
+"""Screenshot of `simulation.launch rviz:=true` under Xvfb, and what it must show (issue 16; `make test`'s
+"rviz screenshot" stage).
+
+Starts Xvfb (a free display), the simulation with RViz and rviz/simulation.rviz (or `--rviz-config`), lets the
+mission (`mission --attach`) take the drones off and search, waits until a drone's SensFuse has a valid estimate
+(so detections and ellipsoids are drawn) and some simulated seconds more, then takes a screenshot with
+ImageMagick's `import`. `check()` lists what is missing:
+- each drone's colour (its body and camera footprint, the stub simulator's markers) in the 3-D view;
+- the detections' ellipsoids over the objects, and a covariance ellipsoid of an estimate or goal;
+- a display in Error state: RViz draws its name in the Displays panel in its error colour;
+- RViz errors: ERROR/FATAL lines of /rviz in the run's rosout.log up to the screenshot, or RViz dying.
+
+    source .catkin_ws/devel/setup.bash; /usr/bin/python3 tools/rviz_screenshot.py --out /tmp/rviz.png
+
+exits 1, naming what is missing, when a check fails. Without `--out` it regenerates
+docs/figures/rviz_simulation.png.
+Screenshot of `simulation.launch rviz:=true` under Xvfb, and what it must show (issue 16).
 
 Starts Xvfb (a free display), the simulation with RViz and rviz/simulation.rviz, lets the mission (`mission
 --attach`) take the drones off and search, waits until a drone's SensFuse has a valid estimate (so detections and
@@ -36,8 +52,15 @@ UAVS = ["uav1", "uav2", "uav3"]
 BACKGROUND = (48, 48, 48)
 #: pixels of a colour class that count as "drawn"
 MIN_PIXELS = {"drone": 150, "detection": 15, "ellipsoid": 15}
-#: RViz log lines that are display errors
-ERROR_LINE = re.compile(r"\[ERROR\].*|.*\b(Error|error)\b.*(rviz|display|Display).*")
+#: RViz's text colour of a display in Error state (rviz StatusProperty::status_colors_); Warn is (192, 128, 0)
+ERROR_TEXT = (192, 32, 32)
+#: the Displays tree's expander arrows and display icons (a marker display's icon has a red ball): not text
+DISPLAY_ICON_COLUMNS = 40
+#: red text pixels in the Displays panel that count as a display in Error state
+MAX_ERROR_TEXT_PIXELS = 10
+#: rosout.log lines of RViz at ERROR or FATAL level
+RVIZ_ERROR_LINE = re.compile(r"^\S+ (ERROR|FATAL) /rviz ")
+RVIZ_DIED = re.compile(r"\[rviz-\d+\] process has died")
 
 
 def start_xvfb(size=(1400, 900)):
@@ -105,10 +128,25 @@ def view_region(image):
     return slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1)
 
 
+def ellipsoid_mask(view):
+    """Pixels of an estimate's (yellow) or goal's (green) ellipsoid: saturated hues between the two, however lit and
+    however blended with each other or the background. No other marker of the 3-D view has these hues (drones:
+    the palette's blue, orange and purple; objects: red, blue, cyan, magenta)."""
+    import cv2
+
+    hues = [
+        cv2.cvtColor(np.uint8([[[255 * c for c in rgba[:3]]]]), cv2.COLOR_RGB2HSV)[0, 0, 0]
+        for rgba in (ESTIMATE_RGBA, GOAL_RGBA)
+    ]
+    hsv = cv2.cvtColor(np.ascontiguousarray(view, dtype=np.uint8), cv2.COLOR_RGB2HSV).astype(int)
+    h, s, v = hsv[..., 0], hsv[..., 1], hsv[..., 2]
+    return (h >= min(hues) - 8) & (h <= max(hues) + 8) & (s > 120) & (v > 70)
+
+
 def colour_counts(image):
     """{class: pixels} in the 3-D view. drone <i>: its palette colour (unlit footprint lines, lit body);
     detection: a magenta ellipsoid (alpha 0.6) over a red or blue object, R and B unequal (the magenta purple
-    objects have R = B); ellipsoid: the estimate's yellow or the goal's green blended over the background."""
+    objects have R = B); ellipsoid: see ellipsoid_mask."""
     region = view_region(image)
     if region is None:
         return {}
@@ -120,21 +158,32 @@ def colour_counts(image):
         counts["drone " + uav] = int(np.count_nonzero(_near(view, colour, 18)))
     ratio = np.minimum(r, b) / np.maximum(np.maximum(r, b), 1)
     counts["detection"] = int(np.count_nonzero((np.maximum(r, b) > 140) & (g < 70) & (ratio > 0.35) & (ratio < 0.8)))
-    yellow = [255 * c * ESTIMATE_RGBA[3] + BACKGROUND[0] * (1 - ESTIMATE_RGBA[3]) for c in ESTIMATE_RGBA[:3]]
-    green = [255 * c * GOAL_RGBA[3] + BACKGROUND[0] * (1 - GOAL_RGBA[3]) for c in GOAL_RGBA[:3]]
-    lit_yellow = (r > 120) & (g > 120) & (b < 0.5 * np.minimum(r, g)) & (np.abs(r - g) < 40)
-    counts["ellipsoid"] = int(np.count_nonzero(lit_yellow | _near(view, yellow, 30) | _near(view, green, 20)))
+    counts["ellipsoid"] = int(np.count_nonzero(ellipsoid_mask(image[region])))
     return counts
 
 
-def rviz_errors(log_text):
-    """The lines of the launch log that are RViz errors."""
-    lines = [line for line in log_text.splitlines() if "rviz" in line.lower() or line.startswith("[ERROR]")]
-    return [line for line in lines if ERROR_LINE.match(line)]
+def display_error_pixels(image):
+    """Pixels of RViz's error text colour in the Displays panel: the white rows left of the 3-D view, right of the
+    icons (the camera image panel above may show red objects, its rows are not white)."""
+    region = view_region(image)
+    left = image[:, DISPLAY_ICON_COLUMNS : region[1].start] if region is not None else image[:, DISPLAY_ICON_COLUMNS:]
+    if left.shape[1] == 0:
+        return 0
+    white_rows = np.all(left >= 235, axis=-1).mean(axis=1) > 0.6
+    panel = left[white_rows].astype(int)
+    r, g, b = panel[..., 0], panel[..., 1], panel[..., 2]
+    red = (r > 150) & (g < 120) & (b < 120) & (r - np.maximum(g, b) > 60)
+    return int(np.count_nonzero(red))
 
 
-def check(image, log_text):
-    """What the screenshot lacks (empty when everything is drawn and RViz logged no error)."""
+def rviz_errors(rosout_text, launch_text):
+    """RViz's ERROR/FATAL lines in rosout.log, and its death in the launch log."""
+    lines = [line for line in rosout_text.splitlines() if RVIZ_ERROR_LINE.match(line)]
+    return lines + [line for line in launch_text.splitlines() if RVIZ_DIED.search(line)]
+
+
+def check(image, rosout_text="", launch_text=""):
+    """What the screenshot lacks (empty when everything is drawn and RViz reported no error)."""
     counts = colour_counts(image)
     if not counts:
         return ["no RViz 3-D view (its background colour) in the screenshot"]
@@ -143,18 +192,36 @@ def check(image, log_text):
         need = MIN_PIXELS[name.split()[0]]
         if pixels < need:
             problems.append("%s: %d pixels of its colour, fewer than %d" % (name, pixels, need))
-    problems += ["RViz error: " + line for line in rviz_errors(log_text)]
+    error_pixels = display_error_pixels(image)
+    if error_pixels > MAX_ERROR_TEXT_PIXELS:
+        problems.append(
+            "a display in Error state: %d pixels of RViz's error colour in the Displays panel" % error_pixels
+        )
+    problems += ["RViz error: " + line for line in rviz_errors(rosout_text, launch_text)]
     return problems
 
 
-def take(out, sim_seconds=4.0, timeout=600.0, keep=None):
-    """Run the simulation with RViz under Xvfb, screenshot into `out`; returns the launch log's text."""
+def _read(path):
+    try:
+        with open(path, errors="replace") as handle:
+            return handle.read()
+    except OSError:
+        return ""
+
+
+def take(out, rviz_config=None, sim_seconds=4.0, timeout=600.0, keep=None):
+    """Run the simulation with RViz under Xvfb and screenshot it into `out`. Returns (rosout.log text up to the
+    screenshot, the launch log's text)."""
     work = keep or tempfile.mkdtemp(prefix="rviz_screenshot_")
     os.makedirs(work, exist_ok=True)
     xvfb, display = start_xvfb()
     os.environ["DISPLAY"] = display
     os.environ.setdefault("LIBGL_ALWAYS_SOFTWARE", "1")
-    launcher = SystemLauncher(work, "perception_formation", "simulation.launch", {"rviz": "true"}, {})
+    launch_args = {"rviz": "true"}
+    if rviz_config:
+        launch_args["rviz_config"] = os.path.abspath(rviz_config)
+    launcher = SystemLauncher(work, "perception_formation", "simulation.launch", launch_args, {})
+    rosout_text = ""
     try:
         launcher.start()
         launcher.wait_for_sim_time(60.0)
@@ -169,35 +236,38 @@ def take(out, sim_seconds=4.0, timeout=600.0, keep=None):
             wait_until_detected(UAVS, sim_seconds, timeout, mission)
             time.sleep(3.0)  # RViz renders at 10 Hz in software: let it draw the last markers
             screenshot(display, out)
+            rosout_text = _read(os.path.join(work, "ros_log", "latest", "rosout.log"))
         finally:
             stop_process_group(mission, timeout=20)
             mission_log.close()
     finally:
         launcher.stop()
         stop_process_group(xvfb, timeout=10)
-    with open(os.path.join(work, "launch.log")) as handle:
-        log_text = handle.read()
+    launch_text = _read(os.path.join(work, "launch.log"))
     if keep is None:
         shutil.rmtree(work, ignore_errors=True)
-    return log_text
+    return rosout_text, launch_text
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default=os.path.join(REPO, "docs", "figures", "rviz_simulation.png"))
+    parser.add_argument("--rviz-config", help="RViz config to show (default: rviz/simulation.rviz)")
     parser.add_argument("--sim-seconds", type=float, default=4.0, help="after the first valid estimate")
     parser.add_argument("--timeout", type=float, default=600.0, help="[s] of wall time for the drones to detect")
     parser.add_argument("--keep", help="directory for the launch log and the ROS logs (default: removed)")
     args = parser.parse_args()
-    log_text = take(args.out, args.sim_seconds, args.timeout, args.keep)
+    start = time.time()
+    rosout_text, launch_text = take(args.out, args.rviz_config, args.sim_seconds, args.timeout, args.keep)
     import cv2
 
     image = cv2.cvtColor(cv2.imread(args.out), cv2.COLOR_BGR2RGB)
     print("colour pixels in the 3-D view: %s" % colour_counts(image))
-    problems = check(image, log_text)
+    print("error-coloured pixels in the Displays panel: %d" % display_error_pixels(image))
+    problems = check(image, rosout_text, launch_text)
     for problem in problems:
         print("MISSING: " + problem)
-    print("screenshot: %s (%s)" % (args.out, "FAILED" if problems else "ok"))
+    print("screenshot: %s (%s, %.0f s)" % (args.out, "FAILED" if problems else "ok", time.time() - start))
     return 1 if problems else 0
 
 

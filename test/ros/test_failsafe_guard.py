@@ -4,6 +4,10 @@ failsafe (issue 18), without a ROS master: the guard is a plain wrapper, the fai
 import threading
 from types import SimpleNamespace as NS
 
+import pytest
+import rospy
+from std_msgs.msg import Empty
+
 from perception_formation.nodelets import base
 from perception_formation.nodelets.motion_optimizer import MotionOptimizer
 
@@ -104,3 +108,12 @@ def test_an_array_message_too_large_for_its_bound_is_dropped_unread():
     assert len(received) == 1 and len(received[0].detections) == 256 and received[0].uav_name == "uav1"
     raw(serialized(10000))
     assert len(received) == 1 and len(dropped) == 1 and "of 256 array elements" in dropped[0]
+
+
+def test_publishing_on_a_closed_publisher_is_ignored_only_while_shutting_down(monkeypatch):
+    publisher = rospy.Publisher("/pf_test/closed", Empty, queue_size=1)
+    publisher.unregister()
+    with pytest.raises(rospy.ROSException):
+        base.publish_unless_shutting_down(publisher, Empty())
+    monkeypatch.setattr(rospy.core, "is_shutdown_requested", lambda: True)
+    base.publish_unless_shutting_down(publisher, Empty())

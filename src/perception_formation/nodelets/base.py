@@ -95,6 +95,17 @@ def bounded_callback(msg_class, callback, max_items, drop):
     return raw
 
 
+def publish_unless_shutting_down(publisher, message):
+    """Publish; a publisher that rospy's shutdown has closed (or a component's shutdown unregistered) is ignored.
+    rospy runs the on_shutdown hooks before is_shutdown() turns true, so threads still running then see
+    ROSException on publish; at any other time it propagates."""
+    try:
+        publisher.publish(message)
+    except rospy.ROSException:
+        if not rospy.core.is_shutdown_requested():
+            raise
+
+
 def _ros_time():
     """rospy.get_time(), 0 before the node has a clock (tests that build a component without a node)."""
     return rospy.get_time() if rospy.rostime.is_rostime_initialized() else 0.0

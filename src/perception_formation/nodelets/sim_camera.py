@@ -21,7 +21,7 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
-from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.nodelets.base import Component, ParamError, publish_unless_shutting_down
 from perception_formation.perception.projection import quaternion_to_rotation
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.sim.renderer import CameraPose, RGBDRenderer
@@ -115,7 +115,7 @@ class CameraWire:
         return self.image_pub.get_num_connections() > 0 or self.depth_pub.get_num_connections() > 0
 
     def publish_info(self, header):
-        self.info_pub.publish(self.camera_info(header))
+        publish_unless_shutting_down(self.info_pub, self.camera_info(header))
 
     def publish(self, rgb, depth, stamp):
         """Publish one frame and its camera_info (fresh message objects: in-process receivers keep them)."""
@@ -127,8 +127,8 @@ class CameraWire:
             height=h, width=w, encoding="16UC1", is_bigendian=0, step=2 * w, data=depth.astype("<u2").tobytes()
         )
         depth_msg.header = image.header
-        self.image_pub.publish(image)
-        self.depth_pub.publish(depth_msg)
+        publish_unless_shutting_down(self.image_pub, image)
+        publish_unless_shutting_down(self.depth_pub, depth_msg)
         self.publish_info(image.header)
 
     def unregister(self):
@@ -162,6 +162,7 @@ class SimCamera(Component):
         self.is_initialized = True
 
     def shutdown(self):
+        self.is_initialized = False
         self.sub_pose.unregister()
         self.wire.unregister()
 

@@ -204,7 +204,7 @@ class StubSim(Component):
             self._subscribers.append(subscriber)
         self.wall_base = None  # set when the loop starts
         self._running = True
-        self._thread = threading.Thread(target=self._loop, name="stub_sim_loop", daemon=True)
+        self._thread = threading.Thread(target=self._run, name="stub_sim_loop", daemon=True)
         self.is_initialized = True
         if self.autostart:
             for name in uav_names:
@@ -217,6 +217,14 @@ class StubSim(Component):
     # -- the loop ------------------------------------------------------------------------------------------------
     def _stamp(self, sim_time):
         return rospy.Time.from_sec(self.stamp_base + sim_time)
+
+    def _run(self):
+        try:
+            self._loop()
+        except rospy.ROSException:
+            # a publisher closed by rospy's shutdown under the running loop: the loop ends with the node
+            if not rospy.core.is_shutdown_requested():
+                raise
 
     def _loop(self):
         """Fixed physics steps paced by the wall clock at the real-time factor (or free-running); cameras when due."""

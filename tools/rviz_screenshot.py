@@ -3,11 +3,12 @@
 "rviz screenshot" stage).
 
 Starts Xvfb (a free display), the simulation with RViz and rviz/simulation.rviz (or `--rviz-config`), lets the
-mission (`mission --attach`) take the drones off and search, waits until a drone's SensFuse has a valid estimate
-(so detections and ellipsoids are drawn) and some simulated seconds more, then takes a screenshot with
-ImageMagick's `import`. `check()` lists what is missing:
+mission (`mission --attach`) take the drones off and search, and waits until a drone's SensFuse has a valid
+estimate, some simulated seconds more have passed and a drone's camera sees objects now (so detections and
+ellipsoids are drawn). Then it takes screenshots with ImageMagick's `import`, a few seconds apart, until one shows
+everything. `check()` lists what is missing:
 - each drone's colour (its body and camera footprint, the stub simulator's markers) in the 3-D view;
-- the detections' ellipsoids over the objects, and a covariance ellipsoid of an estimate or goal;
+- the detections' ellipsoids, and a covariance ellipsoid of an estimate or goal;
 - a display in Error state: RViz draws its name in the Displays panel in its error colour;
 - RViz errors: ERROR/FATAL lines of /rviz in the run's rosout.log up to the screenshot, or RViz dying.
 
@@ -15,20 +16,6 @@ ImageMagick's `import`. `check()` lists what is missing:
 
 exits 1, naming what is missing, when a check fails. Without `--out` it regenerates
 docs/figures/rviz_simulation.png.
-Screenshot of `simulation.launch rviz:=true` under Xvfb, and what it must show (issue 16).
-
-Starts Xvfb (a free display), the simulation with RViz and rviz/simulation.rviz, lets the mission (`mission
---attach`) take the drones off and search, waits until a drone's SensFuse has a valid estimate (so detections and
-ellipsoids are drawn) and some simulated seconds more, then takes a screenshot with ImageMagick's `import`.
-`check(image, log)` lists what is missing: each drone's colour (its body and camera footprint, from the stub
-simulator's markers), the detections' ellipsoids over the objects, a covariance ellipsoid of an estimate or goal,
-and RViz errors in its log.
-
-    source .catkin_ws/devel/setup.bash; /usr/bin/python3 tools/rviz_screenshot.py --out /tmp/rviz.png
-
-exits 1, naming what is missing, when a check fails. Not finished: no run on a loaded machine has reached a valid
-estimate yet, so the thresholds (MIN_PIXELS) are only checked against the hand-made docs/figures/rviz_simulation.png,
-and no test or make stage runs it.
 """
 
 import argparse
@@ -40,9 +27,10 @@ import sys
 import tempfile
 import time
 
+import cv2
 import numpy as np
 
-from perception_formation.nodelets.markers import DRONE_PALETTE, ESTIMATE_RGBA, GOAL_RGBA
+from perception_formation.nodelets.markers import DETECTION_RGBA, DRONE_PALETTE, ESTIMATE_RGBA, GOAL_RGBA
 from perception_formation.tools.launcher import SystemLauncher, stop_process_group
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -50,6 +38,10 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 UAVS = ["uav1", "uav2", "uav3"]
 #: RViz's background colour (rviz/simulation.rviz Global Options): the 3-D view is where it is
 BACKGROUND = (48, 48, 48)
+#: [s] of sim time since the last detection: a drone's camera sees objects now
+RECENT_DETECTION = 0.5
+#: screenshots taken, 2 s apart, until one shows every marker (RViz renders at a few fps in software)
+ATTEMPTS = 5
 #: pixels of a colour class that count as "drawn"
 MIN_PIXELS = {"drone": 150, "detection": 15, "ellipsoid": 15}
 #: RViz's text colour of a display in Error state (rviz StatusProperty::status_colors_); Warn is (192, 128, 0)
@@ -84,34 +76,52 @@ def start_xvfb(size=(1400, 900)):
     return process, ":" + number.decode().strip()
 
 
-def wait_until_detected(uavs, sim_seconds, timeout, mission):
-    """Wait until one drone's SensFuse estimate is valid and `sim_seconds` more simulated seconds have passed (the
-    mission, `mission --attach`, flies the drones meanwhile)."""
+def wait_until_detecting(uavs, sim_seconds, timeout, mission):
+    """Wait until one drone's SensFuse estimate is valid, `sim_seconds` more simulated seconds have passed and a
+    drone's camera sees objects now (its detections' ellipsoids are SensFuse's markers of the last frame). The
+    mission, `mission --attach`, flies the drones meanwhile."""
     import rospy
 
-    from perception_formation.msg import CentroidEstimate
+    from perception_formation.msg import CentroidEstimate, DetectionArray
 
     rospy.init_node("rviz_screenshot", anonymous=True, disable_signals=True)
-    valid = []
+    valid, detecting = [], [-1.0]
+
+    def on_detections(msg):
+        if msg.detections:
+            detecting[0] = rospy.get_time()
+
     subs = [
         rospy.Subscriber(
             "/%s/sens_fuse/estimate" % uav, CentroidEstimate, lambda m: m.valid and valid.append(rospy.get_time())
         )
         for uav in uavs
     ]
+    subs += [rospy.Subscriber("/%s/blob_det/detections" % uav, DetectionArray, on_detections) for uav in uavs]
+
+    def ready():
+        now = rospy.get_time()
+        return valid and now >= valid[0] + sim_seconds and now - detecting[0] < RECENT_DETECTION
+
     deadline = time.time() + timeout
-    while time.time() < deadline and not (valid and rospy.get_time() >= valid[0] + sim_seconds):
+    while time.time() < deadline and not ready():
         if mission.poll() is not None:
             raise RuntimeError("the mission ended (exit %s) before the screenshot" % mission.returncode)
-        time.sleep(0.2)
+        time.sleep(0.1)
     for sub in subs:
         sub.unregister()
     if not valid:
         raise RuntimeError("no drone's SensFuse had a valid estimate within %.0f s" % timeout)
+    if not ready():
+        raise RuntimeError("no drone saw objects at the end of the %.0f s" % timeout)
 
 
 def screenshot(display, path):
     subprocess.run(["import", "-display", display, "-window", "root", path], check=True)
+
+
+def load_rgb(path):
+    return cv2.cvtColor(cv2.imread(path), cv2.COLOR_BGR2RGB)
 
 
 def _near(image, rgb, tolerance):
@@ -128,37 +138,50 @@ def view_region(image):
     return slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1)
 
 
-def ellipsoid_mask(view):
-    """Pixels of an estimate's (yellow) or goal's (green) ellipsoid: saturated hues between the two, however lit and
-    however blended with each other or the background. No other marker of the 3-D view has these hues (drones:
-    the palette's blue, orange and purple; objects: red, blue, cyan, magenta)."""
-    import cv2
+def _hue(rgb):
+    """OpenCV's hue (0-180) of an RGB colour in [0, 255]."""
+    return int(cv2.cvtColor(np.uint8([[[int(round(c)) for c in rgb]]]), cv2.COLOR_RGB2HSV)[0, 0, 0])
 
-    hues = [
-        cv2.cvtColor(np.uint8([[[255 * c for c in rgba[:3]]]]), cv2.COLOR_RGB2HSV)[0, 0, 0]
-        for rgba in (ESTIMATE_RGBA, GOAL_RGBA)
-    ]
+
+def _blend(rgba, under):
+    return [255 * c * rgba[3] + u * (1 - rgba[3]) for c, u in zip(rgba[:3], under)]
+
+
+def hue_mask(view, hues, min_saturation, margin=8):
+    """Pixels whose hue lies within `margin` of the range of `hues`, saturated and not dark: a marker's colour
+    however it is lit."""
     hsv = cv2.cvtColor(np.ascontiguousarray(view, dtype=np.uint8), cv2.COLOR_RGB2HSV).astype(int)
     h, s, v = hsv[..., 0], hsv[..., 1], hsv[..., 2]
-    return (h >= min(hues) - 8) & (h <= max(hues) + 8) & (s > 120) & (v > 70)
+    return (h >= min(hues) - margin) & (h <= max(hues) + margin) & (s > min_saturation) & (v > 70)
+
+
+def ellipsoid_mask(view):
+    """An estimate's (yellow) or goal's (green) ellipsoid: hues between the two, however blended with each other
+    or the background. No other marker of the 3-D view has them (drones: the palette's blue, orange and purple;
+    objects: red, blue, cyan, teal, pink)."""
+    return hue_mask(view, [_hue(_blend(rgba, BACKGROUND)) for rgba in (ESTIMATE_RGBA, GOAL_RGBA)], 120)
+
+
+def detection_mask(view):
+    """A detection's magenta ellipsoid over the background or over a red or blue object. The pink object's hue
+    (173) is beyond the range (138-160), and uav3's purple is far less saturated."""
+    unders = [BACKGROUND, (255, 0, 0), (200, 0, 0), (0, 0, 255), (0, 0, 200)]
+    return hue_mask(view, [_hue(_blend(DETECTION_RGBA, under)) for under in unders], 160)
 
 
 def colour_counts(image):
     """{class: pixels} in the 3-D view. drone <i>: its palette colour (unlit footprint lines, lit body);
-    detection: a magenta ellipsoid (alpha 0.6) over a red or blue object, R and B unequal (the magenta purple
-    objects have R = B); ellipsoid: see ellipsoid_mask."""
+    detection: detection_mask; ellipsoid: ellipsoid_mask."""
     region = view_region(image)
     if region is None:
         return {}
-    view = image[region].astype(int)
-    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    view = image[region]
     counts = {}
     for index, uav in enumerate(UAVS):
         colour = [255 * c for c in DRONE_PALETTE[index]]
         counts["drone " + uav] = int(np.count_nonzero(_near(view, colour, 18)))
-    ratio = np.minimum(r, b) / np.maximum(np.maximum(r, b), 1)
-    counts["detection"] = int(np.count_nonzero((np.maximum(r, b) > 140) & (g < 70) & (ratio > 0.35) & (ratio < 0.8)))
-    counts["ellipsoid"] = int(np.count_nonzero(ellipsoid_mask(image[region])))
+    counts["detection"] = int(np.count_nonzero(detection_mask(view)))
+    counts["ellipsoid"] = int(np.count_nonzero(ellipsoid_mask(view)))
     return counts
 
 
@@ -233,9 +256,12 @@ def take(out, rviz_config=None, sim_seconds=4.0, timeout=600.0, keep=None):
             preexec_fn=os.setsid,
         )
         try:
-            wait_until_detected(UAVS, sim_seconds, timeout, mission)
-            time.sleep(3.0)  # RViz renders at 10 Hz in software: let it draw the last markers
-            screenshot(display, out)
+            wait_until_detecting(UAVS, sim_seconds, timeout, mission)
+            for _ in range(ATTEMPTS):
+                time.sleep(2.0)
+                screenshot(display, out)
+                if not check(load_rgb(out)):
+                    break
             rosout_text = _read(os.path.join(work, "ros_log", "latest", "rosout.log"))
         finally:
             stop_process_group(mission, timeout=20)
@@ -259,9 +285,7 @@ def main():
     args = parser.parse_args()
     start = time.time()
     rosout_text, launch_text = take(args.out, args.rviz_config, args.sim_seconds, args.timeout, args.keep)
-    import cv2
-
-    image = cv2.cvtColor(cv2.imread(args.out), cv2.COLOR_BGR2RGB)
+    image = load_rgb(args.out)
     print("colour pixels in the 3-D view: %s" % colour_counts(image))
     print("error-coloured pixels in the Displays panel: %d" % display_error_pixels(image))
     problems = check(image, rosout_text, launch_text)

@@ -46,6 +46,20 @@ def test_missing_ellipsoids_fail(image):
     assert [p for p in problems if p.startswith("ellipsoid:")], problems
 
 
+def test_missing_detections_fail(image):
+    assert shot.colour_counts(image)["detection"] >= shot.MIN_PIXELS["detection"]
+    problems = shot.check(_paint_out(image, shot.detection_mask(image)))
+    assert [p for p in problems if p.startswith("detection:")], problems
+
+
+@pytest.mark.parametrize("light", [1.0, 0.7, 0.45])
+def test_objects_and_drones_are_not_detections_or_ellipsoids(light):
+    colours = [(255, 77, 112), (255, 0, 0), (0, 0, 255), (0, 255, 255), (15, 222, 176)]  # the world's objects
+    colours += [[255 * c for c in rgb] for rgb in shot.DRONE_PALETTE[:3]]
+    patch = np.array([[[light * c for c in rgb] for rgb in colours]], np.uint8)
+    assert not shot.detection_mask(patch).any() and not shot.ellipsoid_mask(patch).any()
+
+
 def test_a_display_in_error_state_fails(image):
     assert shot.display_error_pixels(image) == 0
     region = shot.view_region(image)

@@ -33,6 +33,8 @@ ARROW_SIZE = (0.1, 0.25, 0.3)
 ESTIMATE_RGBA = (1.0, 1.0, 0.0, 0.5)
 GOAL_RGBA = (0.0, 1.0, 0.0, 0.3)
 DETECTION_RGBA = (1.0, 0.0, 1.0, 0.6)
+#: [m] smallest drawn width of a detection's ellipsoid: a centimetre-sized one hides inside its 0.3 m object
+DETECTION_MIN_DIAMETER = 0.45
 
 
 def drone_index(name, uav_names):
@@ -98,11 +100,11 @@ def formation_markers(frame_id, stamp, uav_name, uav_names, slot, goal, own, ref
     return out
 
 
-def ellipsoid(frame_id, stamp, ns, marker_id, position, covariance, confidence_scale, rgba):
-    """A SPHERE scaled and turned to the covariance ellipsoid of `confidence_scale` (no lifetime: replaced on every
-    publication)."""
+def ellipsoid(frame_id, stamp, ns, marker_id, position, covariance, confidence_scale, rgba, min_diameter=1e-3):
+    """A SPHERE scaled and turned to the covariance ellipsoid of `confidence_scale`, each axis at least
+    `min_diameter` (no lifetime: replaced on every publication)."""
     diameters, q = covariance_ellipsoid(covariance, confidence_scale)
-    scale = [max(float(d), 1e-3) for d in diameters]
+    scale = [max(float(d), min_diameter) for d in diameters]
     m = at(make_marker(frame_id, stamp, ns, marker_id, Marker.SPHERE, rgba, scale, lifetime=0.0), position)
     m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = (float(v) for v in q)
     return m
@@ -124,6 +126,16 @@ def fusion_markers(frame_id, stamp, confidence_scale, estimate, goal, detections
         out.markers.append(ellipsoid(frame_id, stamp, "goal", 0, *goal, confidence_scale, GOAL_RGBA))
     for i, (position, covariance) in enumerate(detections):
         out.markers.append(
-            ellipsoid(frame_id, stamp, "detections", i, position, covariance, confidence_scale, DETECTION_RGBA)
+            ellipsoid(
+                frame_id,
+                stamp,
+                "detections",
+                i,
+                position,
+                covariance,
+                confidence_scale,
+                DETECTION_RGBA,
+                DETECTION_MIN_DIAMETER,
+            )
         )
     return out

@@ -34,6 +34,7 @@ NODE = textwrap.dedent(
         time.sleep(0.05)
     time.sleep(0.5)
     local_counted = pub.get_num_connections()
+    tcp_connections = pub.impl.get_num_connections()  # now: the echo leaves once it has its 5 messages
     for msg in sent:
         pub.publish(msg)
         time.sleep(0.05)
@@ -44,7 +45,7 @@ NODE = textwrap.dedent(
     print(json.dumps({
         "same_objects": len(got) == len(sent) and all(a is b for a, b in zip(got, sent)),
         "order": [m.data for m in got],
-        "tcp_connections": pub.impl.get_num_connections(),
+        "tcp_connections": tcp_connections,
         "counted": local_counted,
         "latched_same": bool(late) and late[0] is latched_msg,
         "callerid": got[0]._connection_header["callerid"] if got else None,

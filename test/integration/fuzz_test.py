@@ -4,10 +4,11 @@
 fuzz.test runs the stub simulator, the stacks of uav1 and uav2, and names uav3 in uav_names only: this test forges
 uav3's claims and estimates. The drones take off, search (automatic circle, own detections not ignored) and then
 form the formation, motion on, while malformed messages of the real types go to every input topic of the drones:
-uav3's estimates and claims, each drone's detections, colour and depth images, camera_info, odometry and SensFuse
-goal (NaN, inf, 1e150, 1e200, 1e308, wrong frames and names, bad covariances, empty and huge arrays, 1000
-distortion coefficients, wrong encodings, data lengths that do not match, stamps of 4294967295 s, old and future
-stamps). A recovery phase without them follows; a well-behaved uav3 is forged in every phase.
+uav3's estimates and claims, each drone's detections, colour and depth images, camera_info, odometry, SensFuse
+goal and control_manager/diagnostics (NaN, inf, 1e150, 1e200, 1e308, wrong frames and names, bad covariances,
+empty and huge arrays, 1000 distortion coefficients, wrong encodings, data lengths that do not match, stamps of
+4294967295 s, old and future stamps, "not flying" and foreign trackers). A recovery phase without them follows; a
+well-behaved uav3 is forged in every phase.
 
 Asserted: no node dies; every drone sends references again within 1 s (sim time) of the recovery phase's start; no
 reference is non-finite, outside the safety area or within the safety distance of the other drone's true position;

@@ -13,6 +13,8 @@ from perception_formation.params import Param, Rule, at_least, positive
 
 #: Longest tracker name believed [characters] (MRS's are like "MpcTracker").
 MAX_TRACKER_NAME = 64
+#: MRS lists a handful of trackers and controllers; a message that could hold more elements is dropped unread
+MAX_DIAGNOSTICS_ITEMS = 32
 
 PARAMS = (
     Param(
@@ -38,11 +40,8 @@ class ControlReadiness:
             values["control_manager/max_refusals"],
         )
         self.topic = component.relative("control_manager/diagnostics")
-        self.subscriber = rospy.Subscriber(
-            self.topic,
-            ControlManagerDiagnostics,
-            component.guarded(self._on_diagnostics, "the callback of " + self.topic),
-            queue_size=1,
+        self.subscriber = component.subscribe_bounded(
+            self.topic, ControlManagerDiagnostics, self._on_diagnostics, max_items=MAX_DIAGNOSTICS_ITEMS
         )
 
     def _on_diagnostics(self, msg):

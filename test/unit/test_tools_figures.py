@@ -70,6 +70,7 @@ def synthetic_bag(with_references=True):
                 position=point([1.0 + 0.5 / (t - 4.0), 2.0, 0.1]),
                 covariance=list(np.diag([0.1, 0.1, 0.2, 1, 1, 1]).reshape(-1) / (t - 4.0)),
                 valid=t >= 10.0,
+                num_objects=len(OBJECTS) if t >= 10.0 else 0,
             )
             data.add("/%s/sens_fuse/estimate" % uav, est, t)
             goal = NS(header=header(t), centroid=est.position, formation_radius=3.0, valid=t >= 10.0)

@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from perception_formation.safety_area import SafetyArea
-from perception_formation.tools import metrics, search_metrics
+from perception_formation.tools import metrics, search_metrics, truth_metrics
 from perception_formation.tools.bag import TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, world_objects
 
 #: Safety distance [m] when neither the command line nor the start event gives one.
@@ -100,6 +100,34 @@ def _true_objects(data, start):
     return [], "none"
 
 
+#: The metrics judged against ground truth (Analysis._truth_metrics); the odometry-based ones keep their names.
+TRUTH_KEYS = (
+    "ground_truth_poses",
+    "localisation_bias_m",
+    "estimated_centroid_truth",
+    "centroid_error_truth_m",
+    "centroid_error_truth_max_m",
+    "centroid_error_truth_per_uav_m",
+    "duplicate_objects",
+    "merged_map_objects",
+    "time_to_formation_truth_s",
+    "formation_rms_error_truth_m",
+    "min_pairwise_distance_truth_m",
+    "min_pairwise_truth_pair",
+)
+
+
+def _truth_tracks(data, order, uavs):
+    """{drone: Track of its true positions} from the recorded truth poses, whose entries follow `order` (the
+    simulator's drones); messages of another length are skipped; {} without any."""
+    rows = [(t, poses) for t, poses in zip(data.truth_pose_t, data.truth_pose_p) if len(poses) == len(order) > 0]
+    if not rows:
+        return {}
+    t = [row[0] for row in rows]
+    p = np.array([row[1] for row in rows], dtype=float)  # (n, drones, 3)
+    return {u: metrics.Track(t, p[:, order.index(u), :]) for u in uavs if u in order}
+
+
 class Analysis:
     """All metrics and the series the figures draw."""
 
@@ -167,6 +195,72 @@ class Analysis:
             "coverage_seen_area_m2": None if self.coverage_union is None else self.coverage_union.seen_area_m2,
         }
 
+    def _truth_metrics(self, recs):
+        """The figures judged against the simulator's true poses (formulas in truth_metrics): the drones' centroid
+        estimates taken into the true frame, the formation error and the distances of their true positions, and the
+        duplicate objects of their merged maps (from the estimates alone). None where the bag cannot give them."""
+        tl = self.timeline
+        order = self.data.world.get("uav_names") or tl.start.get("uavs") or []
+        self.truth_paths = _truth_tracks(self.data, order, self.uavs)
+        out = dict.fromkeys(TRUTH_KEYS)
+        out["ground_truth_poses"] = "recorded" if self.truth_paths else "not recorded"
+        out["duplicate_objects"], out["merged_map_objects"] = self._duplicates(recs)
+        if not self.truth_paths:
+            return out
+        bias = {u: truth_metrics.bias_track(self.paths[u], self.truth_paths[u]) for u in self.truth_paths}
+        out["localisation_bias_m"] = {
+            u: float(np.linalg.norm(np.mean(b.p, axis=0))) for u, b in bias.items() if len(b)
+        }
+        per_uav, finals = {}, []
+        for u, idx in self.valid_est.items():
+            if idx and u in bias:
+                t = recs[u].est_t[idx[-1]]
+                point = truth_metrics.in_true_frame([recs[u].est_p[idx[-1]]], [t], bias[u])[0]
+                finals.append(point)
+                per_uav[u] = metrics.planar_error(point, self.true_centroid)
+        out["estimated_centroid_truth"] = metrics.mean_point(finals)
+        out["centroid_error_truth_m"] = metrics.planar_error(out["estimated_centroid_truth"], self.true_centroid)
+        out["centroid_error_truth_per_uav_m"] = per_uav
+        errors = [e for e in per_uav.values() if e is not None]
+        out["centroid_error_truth_max_m"] = max(errors) if errors else None
+        if self.true_centroid is not None:
+            grid = metrics.time_grid(list(self.truth_paths.values()))
+            goals = {
+                u: metrics.Track(
+                    [t for t, v in zip(r.goal_t, r.goal_valid) if v], [c for c, v in zip(r.goal_c, r.goal_valid) if v]
+                )
+                for u, r in recs.items()
+            }
+            self.truth_slot_err = {
+                u: truth_metrics.ideal_slot_errors(path, self.slot_tracks[u], goals[u], self.true_centroid, grid)
+                for u, path in self.truth_paths.items()
+            }
+            out["time_to_formation_truth_s"] = metrics.time_to_formation(grid, self.truth_slot_err, tl.command)
+            out["formation_rms_error_truth_m"] = metrics.rms_in_window(
+                grid, self.truth_slot_err, tl.hold_start, tl.hold_end
+            )
+        flight_grid = metrics.time_grid(list(self.truth_paths.values()), tl.flight_start, tl.flight_end)
+        pairs = metrics.pairwise_distances(self.truth_paths, flight_grid)
+        d_min, pair, _ = metrics.min_pairwise_distance(pairs, flight_grid)
+        out["min_pairwise_distance_truth_m"], out["min_pairwise_truth_pair"] = d_min, pair
+        return out
+
+    def _duplicates(self, recs):
+        """(objects beyond the true ones in the largest merged map a drone had during the hold or at its last
+        estimate, {drone: objects of its last merged map}); the first is None without true objects or estimates."""
+        tl, sizes, finals = self.timeline, [], {}
+        for u, idx in self.valid_est.items():
+            r = recs[u]
+            if not idx:
+                continue
+            finals[u] = r.est_num_objects[idx[-1]]
+            sizes.append(finals[u])
+            if tl.hold_start is not None and tl.hold_end is not None:
+                sizes += [r.est_num_objects[i] for i in idx if tl.hold_start <= r.est_t[i] <= tl.hold_end]
+        if not self.true_objects:
+            return None, finals
+        return truth_metrics.duplicate_objects(sizes, len(self.true_objects)), finals
+
     def _compute(self, recs):
         tl, grid = self.timeline, self.grid
         m = {
@@ -227,6 +321,8 @@ class Analysis:
             for stage in metrics.PIPELINE_STAGES
         }
         m.update(self._search_metrics(recs))
+        m["localisation"] = tl.start.get("localisation")
+        m.update(self._truth_metrics(recs))
         m["collisions"] = len(self.data.collisions)
         m["collision_events"] = self.data.collisions
 

@@ -33,8 +33,10 @@ TRUTH_OBJECTS_TOPIC = "/stub_sim/ground_truth/objects"
 TRUTH_WORLD_TOPIC = "/stub_sim/ground_truth/world"
 COLLISIONS_TOPIC = "/stub_sim/collisions"
 RTF_TOPIC = "/stub_sim/real_time_factor"
+#: every drone's true pose (PoseArray in the simulator's drone order, its world description's uav_names)
+TRUTH_POSES_TOPIC = "/stub_sim/ground_truth/uav_poses"
 
-GLOBAL_TOPICS = (EVENTS_TOPIC, TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, COLLISIONS_TOPIC, RTF_TOPIC)
+GLOBAL_TOPICS = (EVENTS_TOPIC, TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPIC, TRUTH_POSES_TOPIC, COLLISIONS_TOPIC, RTF_TOPIC)
 
 #: Global topics the mission records (the world description too: latched, it carries the safety area when the
 #: start event is missing).
@@ -42,7 +44,7 @@ RECORDED_GLOBAL_TOPICS = (
     EVENTS_TOPIC,
     TRUTH_OBJECTS_TOPIC,
     TRUTH_WORLD_TOPIC,
-    "/stub_sim/ground_truth/uav_poses",
+    TRUTH_POSES_TOPIC,
     COLLISIONS_TOPIC,
     RTF_TOPIC,
 )
@@ -66,7 +68,7 @@ class DroneRecord:
         self.odom_t, self.odom_p = [], []
         self.det_t, self.det_count, self.det_points, self.det_colors = [], [], [], []
         self.det_receive_t = []
-        self.est_t, self.est_p, self.est_cov, self.est_valid = [], [], [], []
+        self.est_t, self.est_p, self.est_cov, self.est_valid, self.est_num_objects = [], [], [], [], []
         self.est_receive_t = []
         self.goal_t, self.goal_c, self.goal_r, self.goal_valid = [], [], [], []
         self.goal_receive_t = []
@@ -95,6 +97,7 @@ class DroneRecord:
             self.est_p.append(_xyz(msg.position))
             self.est_cov.append(list(msg.covariance))
             self.est_valid.append(bool(msg.valid))
+            self.est_num_objects.append(int(msg.num_objects))  # of the drone's merged map (SensFuse)
         elif kind == "goal":
             self.goal_t.append(_stamp_or(msg.header, bag_t))
             self.goal_receive_t.append(bag_t)
@@ -129,6 +132,7 @@ class BagData:
         self.drones = {}
         self.events = []
         self.truth_objects = None
+        self.truth_pose_t, self.truth_pose_p = [], []  # sim time, every drone's true (x, y, z) in drone order
         self.world = {}
         self.collisions = []
         self.last_rtf = None
@@ -161,6 +165,9 @@ class BagData:
             world = _json_or_none(msg.data)
             if isinstance(world, dict):
                 self.world = world
+        elif topic == TRUTH_POSES_TOPIC:
+            self.truth_pose_t.append(_stamp_or(msg.header, bag_t))
+            self.truth_pose_p.append([_xyz(pose.position) for pose in msg.poses])
         elif topic == RTF_TOPIC:
             self.last_rtf = msg.data
         elif topic == COLLISIONS_TOPIC:

@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 
+from perception_formation.tools.analysis import TRUTH_KEYS
 from perception_formation.tools.figures import FIGURES
 
 COV_LABELS = ("x", "y", "z", "vx", "vy", "vz")
@@ -98,7 +99,24 @@ def write_markdown(a, figs, out):
         "",
         "Times are sim time [s]. The time to the first detection is counted from the %s; the formation "
         "error is the horizontal distance from odometry to the slot of the drone's latest claim; the minimum "
-        "pairwise distance is over %s." % (m["time_to_first_detection_from"], m["min_pairwise_window"]),
+        "pairwise distance is over %s. These are the drones' own view: odometry, estimates and claims in each "
+        "drone's estimated frame." % (m["time_to_first_detection_from"], m["min_pairwise_window"]),
+        "",
+        "## Against ground truth",
+        "",
+        "Localisation error of the simulator: %s." % _fmt(m.get("localisation") or "none announced"),
+        "",
+        "| metric | value |",
+        "|---|---|",
+    ]
+    lines += ["| %s | %s |" % (k, _fmt(m.get(k))) for k in TRUTH_KEYS]
+    lines += [
+        "",
+        "From the simulator's true drone poses: a drone's localisation bias is its odometry less its true "
+        "position; its last centroid estimate less its bias is the centroid in the true frame; its formation "
+        "error is the horizontal distance of its true position to its slot placed around the true centroid (the "
+        "slot's offset from its own goal); duplicates are objects of a drone's merged map (SensFuse's "
+        "num_objects) beyond the true ones, largest during the hold or at its last estimate.",
         "",
     ]
     lines += [

@@ -110,6 +110,11 @@ def parse_args(argv):
             parser.error("--%s must be a finite number >= 0, got %r" % (option.replace("_", "-"), value))
     if args.localisation_heading is not None and args.localisation_heading > math.pi / 4:
         parser.error("--localisation-heading must be <= pi/4 rad")
+    if args.attach and sim_localisation_params(args):
+        parser.error(
+            "--localisation-* options set the simulator this command starts; with --attach give them to the running "
+            "simulator (simulation.launch sim_config, stub_sim's localisation/* parameters)"
+        )
     for option in ("camera_stop", "drone_fail"):
         value = getattr(args, option)
         if value is not None:
@@ -224,7 +229,7 @@ def main(argv=None):
             rtf=args.rtf,
             safety_distance=safety_distance,
             wall_time=time.time(),
-            localisation=sim_localisation_params(args),
+            localisation=rospy.get_param("/stub_sim/localisation", sim_localisation_params(args)),
             **world_summary(world, world_file),
         )
         success = mission.run()

@@ -75,3 +75,37 @@ def test_a_drone_whose_stack_falls_silent_is_reported_dead_once_with_the_time_la
     assert "b died at t=10.0 s" in team.progress() and "a died" not in team.progress()
     team.on_estimate("b", estimate(1.0, 2.0))  # heard again: alive again
     assert team.newly_dead(silence=3.0) == [] and team.died() == {}
+
+
+MAP = [("red", 4.0, 4.0), ("blue", 6.0, 4.0), ("red", 5.0, 7.0)]
+
+
+def shifted_estimate(offset, objects=MAP, centre=(5.0, 5.0)):
+    """A drone's estimate and map in its own frame, `offset` [m] off the reference frame."""
+    objs = [NS(color=c, position=NS(x=x + offset[0], y=y + offset[1], z=0.0), confirmed=True) for c, x, y in objects]
+    est = estimate(centre[0] + offset[0], centre[1] + offset[1], n=len(objects))
+    est.objects = objs
+    return est
+
+
+def test_with_alignment_the_estimates_agree_in_the_reference_frame_and_the_centre_goes_back_to_each():
+    team = TeamView(["a", "b"], alignment=(0.7, 2, 6.0))
+    team.on_estimate("a", shifted_estimate((0.0, 0.0)))
+    team.on_estimate("b", shifted_estimate((1.7, -2.5)))
+    centre, n = team.agreed_estimate()
+    assert centre.tolist() == pytest.approx([5.0, 5.0]) and n == 3
+    frames = team.in_frames(centre)
+    assert frames["a"].tolist() == pytest.approx([5.0, 5.0])
+    assert frames["b"].tolist() == pytest.approx([6.7, 2.5])
+    # the same offsets without alignment: 3 m apart, no agreement
+    plain = TeamView(["a", "b"])
+    plain.on_estimate("a", shifted_estimate((0.0, 0.0)))
+    plain.on_estimate("b", shifted_estimate((1.7, -2.5)))
+    assert plain.agreed_estimate() is None
+
+
+def test_with_alignment_a_map_sharing_too_few_objects_cannot_agree():
+    team = TeamView(["a", "b"], alignment=(0.7, 2, 6.0))
+    team.on_estimate("a", shifted_estimate((0.0, 0.0)))
+    team.on_estimate("b", shifted_estimate((0.0, 0.0), objects=MAP[:1]))
+    assert team.agreed_estimate() is None

@@ -208,9 +208,7 @@ class Analysis:
         if not self.truth_paths:
             return out
         bias = {u: truth_metrics.bias_track(self.paths[u], self.truth_paths[u]) for u in self.truth_paths}
-        out["localisation_bias_m"] = {
-            u: float(np.linalg.norm(np.mean(b.p, axis=0))) for u, b in bias.items() if len(b)
-        }
+        out["localisation_bias_m"] = {u: float(np.linalg.norm(np.mean(b.p, axis=0))) for u, b in bias.items() if len(b)}
         per_uav, finals = {}, []
         for u, idx in self.valid_est.items():
             if idx and u in bias:

@@ -20,6 +20,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
 from perception_formation.msg import CentroidEstimate, CoverageSummary, FormationClaim, MotionState
 from perception_formation.srv import GetState, SetFlag, SetFlagRequest, SetMode, SetSearchCircle
 from perception_formation.tools.bag import EVENTS_TOPIC, ODOMETRY_TOPICS
@@ -43,12 +44,28 @@ TAKEOFF_TIMEOUT_S = LANDING_TIMEOUT_S = 60.0
 AGREEMENT_TIMEOUT_S = 15.0
 
 
+def map_alignment(uavs):
+    """(inlier_radius, min_shared, max_offset) of the drones' SensFuse map alignment when one of them has it on
+    (their frames then differ: TeamView compares their estimates aligned), else None."""
+    base = "/%s/sens_fuse/object_map/alignment/"
+    if not any(rospy.get_param(base % u + "enabled", False) for u in uavs):
+        return None
+    return tuple(
+        rospy.get_param(base % uavs[0] + name, ALIGNMENT_DEFAULTS[field])
+        for name, field in (
+            ("inlier_radius", "align_inlier_radius"),
+            ("min_shared", "align_min_shared"),
+            ("max_offset", "align_max_offset"),
+        )
+    )
+
+
 class Mission:
     """Drives the team through the phases; `args` are the mission command line's (see mission_cli)."""
 
     def __init__(self, args):
         self.args = args
-        self.team = TeamView(args.uavs, clock=rospy.get_time)
+        self.team = TeamView(args.uavs, clock=rospy.get_time, alignment=map_alignment(args.uavs))
         self.phase = "wait"
         self.phase_start = 0.0
         self.result_reason = ""
@@ -100,8 +117,12 @@ class Mission:
 
     def call_all(self, key, *request):
         """Call one service on every drone; raise naming the drones that refused."""
+        self.call_each(key, {uav: request for uav in self.args.uavs})
+
+    def call_each(self, key, requests):
+        """Call one service on each drone of `requests` ({uav: request arguments}); raise naming those that refused."""
         failures = []
-        for uav in self.args.uavs:
+        for uav, request in requests.items():
             try:
                 resp = self.proxies[(uav, key)](*request)
             except Exception as err:  # rospy.ServiceException and transport errors alike
@@ -111,6 +132,11 @@ class Mission:
                 failures.append("%s: %s" % (uav, resp.message))
         if failures:
             raise RuntimeError("%s refused by %s" % (key, "; ".join(failures)))
+
+    def set_search_centre(self, radius, centre):
+        """Every drone circles `radius` around `centre` (agreed_estimate's frame), given in its own frame."""
+        requests = {uav: (True, radius, True, Point(x=c[0], y=c[1])) for uav, c in self.team.in_frames(centre).items()}
+        self.call_each("set_search_circle", requests)
 
     def set_flag(self, flag, value):
         self.call_all("set_flag", flag, value)
@@ -203,7 +229,7 @@ class Mission:
         state = self.proxies[(self.args.uavs[0], "get_state")]().state
         if (state.search_center.x, state.search_center.y, state.search_radius) == (centre[0], centre[1], radius):
             centre = (centre[0] + 1e-3, centre[1])
-        self.call_all("set_search_circle", True, radius, True, Point(x=centre[0], y=centre[1]))
+        self.set_search_centre(radius, centre)
         if then is not None:
             then()
         print(
@@ -291,7 +317,7 @@ class Mission:
         radius = self.args.centroid_lap_radius
         for _ in range(max_laps):
             centre, before = self.team.agreed_estimate()
-            self.call_all("set_search_circle", True, radius, True, Point(x=centre[0], y=centre[1]))
+            self.set_search_centre(radius, centre)
             print(
                 "[mission] a lap around the fused centroid (%.1f, %.1f), %d objects known"
                 % (centre[0], centre[1], before),

@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from perception_formation.fusion.map_alignment import estimate_offset
+
 #: [m] the drones' fused centroids agree when each lies within this of their mean.
 AGREEMENT_RADIUS_M = 0.3
 #: [s] a drone heard before and silent (no claim, no estimate: they come at 5 and 10 Hz) this long has died.
@@ -19,11 +21,18 @@ SILENCE_S = 3.0
 
 
 class TeamView:
-    """The latest odometry, fused estimate and formation claim of every drone."""
+    """The latest odometry, fused estimate and formation claim of every drone.
 
-    def __init__(self, uavs, clock=time.monotonic):
+    `alignment` (inlier_radius, min_shared, max_offset), when the drones' SensFuse aligns the neighbours' maps: each
+    drone's estimate is then in its own frame (GPS puts them metres apart), so estimates are compared after
+    shifting each into the first living drone's frame by the offset of its shared map (fusion.map_alignment, as
+    SensFuse finds it). None: one common frame."""
+
+    def __init__(self, uavs, clock=time.monotonic, alignment=None):
         self.uavs = list(uavs)
         self.clock = clock
+        self.alignment = alignment
+        self.frame_offsets = {}  # uav -> (2,) that takes its frame into the reference drone's, of the last agreement
         self.lock = threading.Lock()
         self.position = {}
         self.estimate = {}
@@ -131,15 +140,48 @@ class TeamView:
 
     def agreed_estimate(self):
         """(centre [x, y], number of objects) agreed by every drone, or None while they do not agree. An ageing
-        estimate counts: the objects are static, and nobody seeing one at the moment does not make it wrong."""
+        estimate counts: the objects are static, and nobody seeing one at the moment does not make it wrong. With
+        alignment the centre is in the first living drone's frame (in_frames gives it in each drone's)."""
         estimates = self.estimates()
         if len(estimates) < len(self.alive()) or not estimates or not all(e.valid for e in estimates.values()):
             return None
-        points = np.array([[e.position.x, e.position.y] for e in estimates.values()])
+        offsets = self._offsets(estimates)
+        if offsets is None:
+            return None
+        points = np.array([[e.position.x, e.position.y] for e in estimates.values()]) + np.array(
+            [offsets[u] for u in estimates]
+        )
         centre = points.mean(axis=0)
         if float(np.max(np.linalg.norm(points - centre, axis=1))) > AGREEMENT_RADIUS_M:
             return None
         return centre, min(e.num_objects for e in estimates.values())
+
+    def _offsets(self, estimates):
+        """{uav: offset of its frame to the reference drone's (the first)}, zeros without alignment; None when a
+        drone's map shares too few objects with the reference's to tell."""
+        names = list(estimates)
+        if self.alignment is None:
+            return {u: np.zeros(2) for u in names}
+
+        def confirmed(msg):
+            return [(o.color, (o.position.x, o.position.y)) for o in msg.objects if o.confirmed]
+
+        reference = confirmed(estimates[names[0]])
+        offsets = {names[0]: np.zeros(2)}
+        for u in names[1:]:
+            offset, _ = estimate_offset(reference, confirmed(estimates[u]), *self.alignment)
+            if offset is None:
+                return None
+            offsets[u] = offset
+        with self.lock:
+            self.frame_offsets = offsets
+        return offsets
+
+    def in_frames(self, centre):
+        """{uav: `centre` (given in the reference drone's frame, as agreed_estimate returns it) in its own frame}."""
+        with self.lock:
+            offsets = dict(self.frame_offsets)
+        return {u: np.asarray(centre, dtype=float)[:2] - offsets.get(u, np.zeros(2)) for u in self.uavs}
 
     def objects_known(self):
         """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""

@@ -222,10 +222,11 @@ def main(argv=None):
         safety_distance = rospy.get_param(
             "/%s/motion_optimizer/safety_distance" % args.uavs[0], DEFAULT_SAFETY_DISTANCE
         )
+        # seed and localisation error as the running simulator has them (with --attach no option sets them)
         mission.emit(
             "start",
             uavs=args.uavs,
-            seed=args.seed,
+            seed=rospy.get_param("/stub_sim/seed", args.seed),
             rtf=args.rtf,
             safety_distance=safety_distance,
             wall_time=time.time(),

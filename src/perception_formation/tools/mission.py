@@ -98,10 +98,10 @@ class Mission:
         fields.setdefault("time", self.now())
         self.events.publish(json.dumps(fields))
 
-    def call_all(self, key, *request):
-        """Call one service on every drone; raise naming the drones that refused."""
+    def call_all(self, key, *request, uavs=None):
+        """Call one service on every drone (of `uavs`); raise naming the drones that refused."""
         failures = []
-        for uav in self.args.uavs:
+        for uav in self.args.uavs if uavs is None else uavs:
             try:
                 resp = self.proxies[(uav, key)](*request)
             except Exception as err:  # rospy.ServiceException and transport errors alike
@@ -142,7 +142,7 @@ class Mission:
     def report_deaths(self):
         """Print and emit (event drone_died) every drone whose stack fell silent since the last call."""
         for uav, heard in self.team.newly_dead():
-            print("[mission] %s died at t=%.1f s (no claim or estimate since)" % (uav, heard), flush=True)
+            print("[mission] %s died at t=%.1f s (no claim since)" % (uav, heard), flush=True)
             self.emit("drone_died", uav=uav, time=heard)
 
     def fly_lap(self, radius, speed, what):
@@ -329,9 +329,9 @@ class Mission:
     def land(self):
         self.enter("land")
         self.set_flag(SetFlagRequest.FLAG_MOTION, False)
-        self.call_all("land")
+        self.call_all("land", uavs=self.team.alive())  # a dead drone's autopilot does not answer
         return self.wait_until(
-            lambda: all(z < LANDED_HEIGHT_M for z in self.team.heights()), LANDING_TIMEOUT_S, "landing"
+            lambda: all(z < LANDED_HEIGHT_M for z in self.team.heights(self.team.alive())), LANDING_TIMEOUT_S, "landing"
         )
 
     def run(self):

@@ -2,8 +2,11 @@
 they agree on.
 
 Filled from rospy callbacks (any thread) and read by the mission's state machine; it only reads message fields, so
-it is tested with plain stand-ins for the messages. A drone whose stack falls silent (no claim and no estimate for
-SILENCE_S, odometry comes from the autopilot and goes on) is reported as dead once, with the time it was last heard.
+it is tested with plain stand-ins for the messages. A drone is reported dead once, with the time it was last heard,
+when its claims stop for SILENCE_S: its MotionOptimizer claims only while it has fresh odometry, so a drone whose
+autopilot died falls silent there, while its SensFuse and coverage timers may go on publishing a frozen estimate and
+map (the drones themselves take their live team from the claims too). A drone that never claimed is dead when its
+estimates stop.
 """
 
 import math
@@ -14,7 +17,8 @@ import numpy as np
 
 #: [m] the drones' fused centroids agree when each lies within this of their mean.
 AGREEMENT_RADIUS_M = 0.3
-#: [s] a drone heard before and silent (no claim, no estimate: they come at 5 and 10 Hz) this long has died.
+#: [s] a drone heard before and silent this long (no claim, or no estimate before its first claim: they come at 5
+#: and 10 Hz) has died.
 SILENCE_S = 3.0
 
 
@@ -29,7 +33,8 @@ class TeamView:
         self.estimate = {}
         self.claim = {}
         self.coverage = {}  # uav -> its latest CoverageSummary (coverage search mode)
-        self.last_heard = {}  # uav -> clock() of its newest claim or estimate
+        self.last_heard = {}  # uav -> clock() of its newest claim (of its newest estimate before its first claim)
+        self.claimed = set()  # drones a claim has come from
         self.dead = {}  # uav -> last heard, of the drones reported dead
 
     def on_odometry(self, uav, msg):
@@ -40,11 +45,13 @@ class TeamView:
     def on_estimate(self, uav, msg):
         with self.lock:
             self.estimate[uav] = msg
-            self.last_heard[uav] = self.clock()
+            if uav not in self.claimed:
+                self.last_heard[uav] = self.clock()
 
     def on_claim(self, uav, msg):
         with self.lock:
             self.claim[uav] = msg
+            self.claimed.add(uav)
             self.last_heard[uav] = self.clock()
 
     def on_coverage(self, uav, msg):
@@ -98,10 +105,10 @@ class TeamView:
         with self.lock:
             return [u for u in self.uavs if u not in self.position]
 
-    def heights(self):
-        """Latest height [m] of each drone with odometry."""
+    def heights(self, uavs=None):
+        """Latest height [m] of each drone (of `uavs`) with odometry."""
         with self.lock:
-            return [float(p[2]) for p in self.position.values()]
+            return [float(p[2]) for u, p in self.position.items() if uavs is None or u in uavs]
 
     def slot_errors(self):
         """Horizontal distance of each drone to the slot it claims (None when unknown)."""

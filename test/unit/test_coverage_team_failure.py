@@ -28,7 +28,7 @@ DT, SUMMARY_PERIOD, LOST_TIMEOUT, MAX_SPEED, SPEED = 0.2, 0.5, 5.0, 1.0, 0.444
 STUCK_S = 2.0 * CORNER_WAIT_S  # a goal point may wait at a turn, not longer
 
 
-def _run(fail_name, fail_time, limit=600.0):
+def _fly_team(fail_name, fail_time, limit=600.0):
     """Seconds until every survivor's map is complete; the longest a survivor's goal stood still while incomplete."""
     search = {n: CoverageSearch(n, FOOTPRINT, safety_area=AREA, speed=SPEED) for n in NAMES}
     pos = {n: np.array(p) for n, p in zip(NAMES, STARTS)}
@@ -75,7 +75,7 @@ def _run(fail_name, fail_time, limit=600.0):
 
 
 def test_survivors_cover_the_region_within_a_multiple_of_the_bound_when_a_drone_fails_mid_search():
-    t, longest_still, search = _run("uav2", 8.0)
+    t, longest_still, search = _fly_team("uav2", 8.0)
     s = search["uav1"]
     bound4 = s.region.area_m2 / (4 * s.lanes.swath * SPEED)  # the survivors alone, from the start
     assert t <= 2.0 * bound4, (t, bound4)  # issue 14: search time / bound <= 2

@@ -140,7 +140,7 @@ class Mission:
         return False
 
     def report_deaths(self):
-        """Print and emit (event drone_died) every drone whose stack fell silent since the last call."""
+        """Print and emit (event drone_died) every drone whose claims stopped since the last call (team.TeamView)."""
         for uav, heard in self.team.newly_dead():
             print("[mission] %s died at t=%.1f s (no claim since)" % (uav, heard), flush=True)
             self.emit("drone_died", uav=uav, time=heard)

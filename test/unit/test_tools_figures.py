@@ -44,7 +44,7 @@ def event(data, t, **fields):
     data.add("/mission/events", NS(data=json.dumps(dict(fields, time=t))), t)
 
 
-def synthetic_bag(with_references=True):
+def synthetic_bag(with_references=True, uav2_claims_until=None, uav2_died_at=None):
     data = BagData()
     data.bag_start, data.bag_end = 0.0, 55.0
     area = {"polygon": [[-20, -20], [20, -20], [20, 20], [-20, 20]], "min_z": 0.0, "max_z": 10.0}
@@ -55,6 +55,8 @@ def synthetic_bag(with_references=True):
     event(data, 40.0, event="hold_start")
     event(data, 50.0, event="hold_end")
     event(data, 55.0, event="result", mission_success=True, reason="ok")
+    if uav2_died_at is not None:
+        event(data, uav2_died_at, event="drone_died", uav="uav2")
     markers = [NS(ns=o["color"], pose=NS(position=point(o["position"]))) for o in OBJECTS]
     data.add("/stub_sim/ground_truth/objects", NS(markers=markers), 0.0)
     for uav in ("uav1", "uav2"):
@@ -80,7 +82,8 @@ def synthetic_bag(with_references=True):
             claimed = t >= 20.0
             claim = NS(header=header(t), slot_position=point(SLOTS[uav] if claimed else [0, 0, 0]), slot_index=-1)
             claim.slot_index = (0 if uav == "uav1" else 1) if claimed else -1
-            data.add("/%s/motion_optimizer/claim" % uav, claim, t)
+            if uav != "uav2" or uav2_claims_until is None or t <= uav2_claims_until:
+                data.add("/%s/motion_optimizer/claim" % uav, claim, t)
             if with_references:
                 ref = NS(header=header(t - 0.1), reference=NS(position=point(position(uav, t + 0.5))))
                 data.add("/%s/motion_optimizer/reference" % uav, ref, t)
@@ -118,6 +121,16 @@ def test_the_analysis_reads_the_synthetic_mission(report_dir):
     assert pipeline["reference"]["p50"] == pytest.approx(500.0, abs=1e-3)
     assert pipeline["reference"]["count"] == 2 * 83  # 8.0 .. 49.0 s: the image at 49.5 s has no reference after it
     assert m["references_outside_safety_area"] == 0 and m["nonfinite_references"] == 0
+
+
+def test_a_drone_dead_before_the_command_is_not_waited_for():
+    m = Analysis(synthetic_bag(uav2_claims_until=15.0, uav2_died_at=18.0)).m
+    assert m["formation_members"] == ["uav1"] and m["time_to_formation_s"] == pytest.approx(9.5, abs=0.06)
+    # without the death, or when the drone claims again after the command, it stays in the formation
+    m = Analysis(synthetic_bag(uav2_claims_until=15.0)).m
+    assert m["formation_members"] == ["uav1", "uav2"] and m["time_to_formation_s"] is None
+    m = Analysis(synthetic_bag(uav2_died_at=18.0)).m
+    assert m["formation_members"] == ["uav1", "uav2"] and m["time_to_formation_s"] == pytest.approx(9.5, abs=0.06)
 
 
 def test_every_figure_is_written_with_content(report_dir):

@@ -170,6 +170,16 @@ class Analysis:
         self.grid = metrics.time_grid(list(self.paths.values()))
         self.m = self._compute(recs)
 
+    def formation_members(self, errors, tl):
+        """The slot errors of the drones in the formation: all but those the mission saw die before the
+        form-formation command that claimed no slot after it (a failed drone must not hold up the measures; a drone
+        wrongly thought dead under load that claims again still counts)."""
+        if tl.command is None:
+            return errors
+        gone = {u for u, t in tl.deaths if t <= tl.command}
+        gone = {u for u in gone if not (len(self.slot_tracks[u]) and self.slot_tracks[u].t[-1] >= tl.command)}
+        return {u: e for u, e in errors.items() if u not in gone}
+
     def _search_metrics(self, recs):
         """The search phase (search to form_formation): its mode and duration, time until every true object was
         detected, the area the cameras swept (both modes), and in coverage mode the drones' own coverage."""
@@ -233,10 +243,9 @@ class Analysis:
                 u: truth_metrics.ideal_slot_errors(path, self.slot_tracks[u], goals[u], self.true_centroid, grid)
                 for u, path in self.truth_paths.items()
             }
-            out["time_to_formation_truth_s"] = metrics.time_to_formation(grid, self.truth_slot_err, tl.command)
-            out["formation_rms_error_truth_m"] = metrics.rms_in_window(
-                grid, self.truth_slot_err, tl.hold_start, tl.hold_end
-            )
+            members = self.formation_members(self.truth_slot_err, tl)
+            out["time_to_formation_truth_s"] = metrics.time_to_formation(grid, members, tl.command)
+            out["formation_rms_error_truth_m"] = metrics.rms_in_window(grid, members, tl.hold_start, tl.hold_end)
         flight_grid = metrics.time_grid(list(self.truth_paths.values()), tl.flight_start, tl.flight_end)
         pairs = metrics.pairwise_distances(self.truth_paths, flight_grid)
         d_min, pair, _ = metrics.min_pairwise_distance(pairs, flight_grid)
@@ -284,9 +293,11 @@ class Analysis:
         self.slot_err = {u: metrics.slot_errors(self.paths[u], self.slot_tracks[u], grid) for u in self.uavs}
         m["form_formation_command_time_s"] = tl.command
         m["form_formation_command_source"] = tl.command_source
-        m["time_to_formation_s"] = metrics.time_to_formation(grid, self.slot_err, tl.command)
+        members = self.formation_members(self.slot_err, tl)
+        m["formation_members"] = sorted(members)
+        m["time_to_formation_s"] = metrics.time_to_formation(grid, members, tl.command)
         m["hold_window_s"] = [tl.hold_start, tl.hold_end]
-        m["formation_rms_error_m"] = metrics.rms_in_window(grid, self.slot_err, tl.hold_start, tl.hold_end)
+        m["formation_rms_error_m"] = metrics.rms_in_window(grid, members, tl.hold_start, tl.hold_end)
 
         flight_grid = metrics.time_grid(list(self.paths.values()), tl.flight_start, tl.flight_end)
         self.flight_grid = flight_grid

@@ -60,43 +60,26 @@ def test_objects_and_drones_are_not_detections_or_ellipsoids(light):
     assert not shot.detection_mask(patch).any() and not shot.ellipsoid_mask(patch).any()
 
 
-def test_a_display_in_error_state_fails(image):
-    assert shot.display_error_pixels(image) == 0
+def _written_in_the_displays_panel(image, text, rgb):
+    """A copy of `image` with `text` in `rgb` on a row of the Displays tree, where RViz names its displays."""
     region = shot.view_region(image)
     left = image[:, shot.DISPLAY_ICON_COLUMNS : region[1].start]
     white_rows = np.nonzero(np.all(left >= 235, axis=-1).mean(axis=1) > 0.6)[0]
     row = int(white_rows[len(white_rows) // 2])
     doctored = image.copy()
-    cv2.putText(
-        doctored,
-        "Error",
-        (shot.DISPLAY_ICON_COLUMNS + 10, row + 4),
-        cv2.FONT_HERSHEY_SIMPLEX,
-        0.35,
-        shot.ERROR_TEXT,
-        1,
-        cv2.LINE_AA,
-    )
-    problems = shot.check(doctored)
+    origin = (shot.DISPLAY_ICON_COLUMNS + 10, row + 4)
+    cv2.putText(doctored, text, origin, cv2.FONT_HERSHEY_SIMPLEX, 0.35, rgb, 1, cv2.LINE_AA)
+    return doctored
+
+
+def test_a_display_in_error_state_fails(image):
+    assert shot.display_error_pixels(image) == 0
+    problems = shot.check(_written_in_the_displays_panel(image, "Error", shot.ERROR_TEXT))
     assert [p for p in problems if "Error state" in p], problems
 
 
 def test_a_warning_coloured_display_is_not_an_error(image):
-    region = shot.view_region(image)
-    left = image[:, shot.DISPLAY_ICON_COLUMNS : region[1].start]
-    row = int(np.nonzero(np.all(left >= 235, axis=-1).mean(axis=1) > 0.6)[0][0])
-    doctored = image.copy()
-    cv2.putText(
-        doctored,
-        "Warn",
-        (shot.DISPLAY_ICON_COLUMNS + 10, row + 4),
-        cv2.FONT_HERSHEY_SIMPLEX,
-        0.35,
-        (192, 128, 0),
-        1,
-        cv2.LINE_AA,
-    )
-    assert shot.display_error_pixels(doctored) == 0
+    assert shot.display_error_pixels(_written_in_the_displays_panel(image, "Warn", (192, 128, 0))) == 0
 
 
 def test_rviz_errors_come_from_its_rosout_lines_and_its_death():

@@ -5,15 +5,14 @@ Two drones from sim time 0: search 5-20 s, form-formation command at 20 s, both 
 .mplot3d) must be written with content, and report.md must list the metrics and embed every figure.
 """
 
-import json
 import os
 from types import SimpleNamespace as NS
 
 import numpy as np
 import pytest
+from synthetic_mission import event, header, mission_timeline, point
 
 from perception_formation.tools.analysis import Analysis
-from perception_formation.tools.bag import BagData
 from perception_formation.tools.figures import FIGURES, draw_figures
 from perception_formation.tools.markdown import write_markdown
 from perception_formation.tools.report import json_clean
@@ -21,14 +20,6 @@ from perception_formation.tools.report import json_clean
 OBJECTS = [{"color": "red", "position": [0.0, 1.0, 0.1]}, {"color": "blue", "position": [2.0, 3.0, 0.1]}]
 SLOTS = {"uav1": [4.0, 2.0, 3.0], "uav2": [-2.0, 2.0, 3.0]}
 START = {"uav1": [4.0, -8.0], "uav2": [-2.0, -8.0]}
-
-
-def point(p):
-    return NS(x=float(p[0]), y=float(p[1]), z=float(p[2]))
-
-
-def header(t):
-    return NS(stamp=NS(to_sec=lambda: float(t)), frame_id="")
 
 
 def position(uav, t):
@@ -40,21 +31,8 @@ def position(uav, t):
     return [x, y, z]
 
 
-def event(data, t, **fields):
-    data.add("/mission/events", NS(data=json.dumps(dict(fields, time=t))), t)
-
-
 def synthetic_bag(with_references=True, uav2_claims_until=None, uav2_died_at=None):
-    data = BagData()
-    data.bag_start, data.bag_end = 0.0, 55.0
-    area = {"polygon": [[-20, -20], [20, -20], [20, 20], [-20, 20]], "min_z": 0.0, "max_z": 10.0}
-    event(data, 0.0, event="start", uavs=["uav1", "uav2"], world="synthetic", seed=3, safety_area=area)
-    for name, t in (("takeoff", 0.0), ("search", 5.0), ("form_formation", 20.0), ("hold", 40.0), ("land", 50.0)):
-        event(data, t, event="phase", phase=name)
-    event(data, 20.0, event="form_formation_command")
-    event(data, 40.0, event="hold_start")
-    event(data, 50.0, event="hold_end")
-    event(data, 55.0, event="result", mission_success=True, reason="ok")
+    data = mission_timeline(["uav1", "uav2"], seed=3)
     if uav2_died_at is not None:
         event(data, uav2_died_at, event="drone_died", uav="uav2")
     markers = [NS(ns=o["color"], pose=NS(position=point(o["position"]))) for o in OBJECTS]

@@ -12,9 +12,9 @@ from types import SimpleNamespace as NS
 
 import numpy as np
 import pytest
+from synthetic_mission import header, mission_timeline, point
 
 from perception_formation.tools.analysis import Analysis
-from perception_formation.tools.bag import BagData
 from perception_formation.tools.metrics import Track
 from perception_formation.tools.truth_metrics import bias_at, bias_track, duplicate_objects, in_true_frame
 
@@ -31,14 +31,6 @@ START = {u: C + 2.0 * RADIUS * np.array([math.cos(a), math.sin(a)]) for u, a in 
 ZERO = {u: np.zeros(2) for u in UAVS}
 
 
-def point(p):
-    return NS(x=float(p[0]), y=float(p[1]), z=float(p[2]) if len(p) > 2 else 3.0)
-
-
-def header(t):
-    return NS(stamp=NS(to_sec=lambda: float(t)), frame_id="")
-
-
 def direction(u):
     return np.array([math.cos(ANGLES[u]), math.sin(ANGLES[u])])
 
@@ -51,22 +43,9 @@ def true_position(u, t, fusion_error):
     return [xy[0], xy[1], 3.0]
 
 
-def event(data, t, **fields):
-    data.add("/mission/events", NS(data=json.dumps(dict(fields, time=t))), t)
-
-
 def mission(bias, fusion_error, map_sizes=None):
     """BagData of the synthetic mission; map_sizes(uav, t) = the merged map's object count (default: the truth)."""
-    data = BagData()
-    data.bag_start, data.bag_end = 0.0, 55.0
-    area = {"polygon": [[-20, -20], [20, -20], [20, 20], [-20, 20]], "min_z": 0.0, "max_z": 10.0}
-    event(data, 0.0, event="start", uavs=UAVS, world="synthetic", safety_area=area, detectable_objects=OBJECTS)
-    for name, t in (("takeoff", 0.0), ("search", 5.0), ("form_formation", 20.0), ("hold", 40.0), ("land", 50.0)):
-        event(data, t, event="phase", phase=name)
-    event(data, 20.0, event="form_formation_command")
-    event(data, 40.0, event="hold_start")
-    event(data, 50.0, event="hold_end")
-    event(data, 55.0, event="result", mission_success=True, reason="ok")
+    data = mission_timeline(UAVS, detectable_objects=OBJECTS)
     data.add("/stub_sim/ground_truth/world", NS(data=json.dumps({"uav_names": UAVS})), 0.0)
     for t in np.arange(0.0, 55.0, 0.05):
         # the truth is stamped 0.01 s after the odometry: the bias must not depend on the two lining up

@@ -31,7 +31,12 @@ import cv2
 import numpy as np
 
 from perception_formation.nodelets.markers import DETECTION_RGBA, DRONE_PALETTE, ESTIMATE_RGBA, GOAL_RGBA
-from perception_formation.tools.launcher import SystemLauncher, stop_process_group
+from perception_formation.tools.launcher import (
+    RECORDER_STOP_TIMEOUT,
+    SystemLauncher,
+    own_group_ending_with_parent,
+    stop_process_group,
+)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -63,7 +68,7 @@ def start_xvfb(size=(1400, 900)):
         pass_fds=(write,),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        preexec_fn=os.setsid,
+        preexec_fn=own_group_ending_with_parent,
     )
     os.close(write)
     number = b""
@@ -253,7 +258,7 @@ def take(out, rviz_config=None, sim_seconds=4.0, timeout=600.0, keep=None):
             ["rosrun", "perception_formation", "mission", "--attach", "--out", os.path.join(work, "mission")],
             stdout=mission_log,
             stderr=subprocess.STDOUT,
-            preexec_fn=os.setsid,
+            preexec_fn=own_group_ending_with_parent,
         )
         try:
             wait_until_detecting(UAVS, sim_seconds, timeout, mission)
@@ -264,7 +269,7 @@ def take(out, rviz_config=None, sim_seconds=4.0, timeout=600.0, keep=None):
                     break
             rosout_text = _read(os.path.join(work, "ros_log", "latest", "rosout.log"))
         finally:
-            stop_process_group(mission, timeout=20)
+            stop_process_group(mission, timeout=RECORDER_STOP_TIMEOUT + 15.0)  # it stops its recorder first
             mission_log.close()
     finally:
         launcher.stop()

@@ -66,3 +66,25 @@ def test_a_process_that_ignores_sigint_is_killed_after_the_timeout():
     assert stubborn.returncode == -9 and time.time() - start < 5.0
     assert not _alive(stubborn.pid)
     stop_process_group(stubborn, timeout=1.0)  # an exited process is left alone
+
+
+def test_a_child_of_a_killed_parent_gets_sigint_and_ends():
+    # The mission starts its recorder and simulation this way: a mission killed by SIGKILL (a test's timeout)
+    # must not leave them running. The parent is killed before it can stop its child.
+    parent = _group(
+        "import subprocess, sys, time; "
+        "from perception_formation.tools.launcher import own_group_ending_with_parent; "
+        "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'], "
+        "preexec_fn=own_group_ending_with_parent); "
+        "print(c.pid, flush=True); time.sleep(60)",
+        stdout=subprocess.PIPE,
+    )
+    child = int(parent.stdout.readline())
+    assert _alive(child) and os.getpgid(child) == child  # in its own group: the parent's SIGINT does not reach it
+    parent.kill()
+    parent.wait()
+    parent.stdout.close()
+    deadline = time.time() + 5.0
+    while _alive(child) and time.time() < deadline:
+        time.sleep(0.05)
+    assert not _alive(child)

@@ -2,8 +2,11 @@
 
 Each runs in its own process group so that stopping it with SIGINT reaches every child (nodes, the master, the
 recorder's writer) and nothing outlives the mission; a process that ignores SIGINT is killed after a timeout.
+Each also gets SIGINT when the process that started it dies, even by SIGKILL: a mission killed by a test's timeout
+must not leave its recorder or its simulation running without it.
 """
 
+import ctypes
 import json
 import os
 import signal
@@ -17,6 +20,30 @@ def free_port():
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         return sock.getsockname()[1]
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+#: Seconds the recorder gets to close its bag; whoever stops a mission must wait longer than this.
+RECORDER_STOP_TIMEOUT = 30.0
+
+
+def _libc_prctl():
+    """libc's prctl, looked up once here: a preexec_fn of a process with threads must not load libraries."""
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (AttributeError, OSError):
+        return None
+
+
+_PRCTL = _libc_prctl()
+
+
+def own_group_ending_with_parent():
+    """preexec_fn for Popen: a new process group (session), and SIGINT when the thread that started it ends, the
+    parent's death by SIGKILL included (Linux; elsewhere only the group). Start it from the main thread."""
+    os.setsid()
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, signal.SIGINT)
 
 
 def stop_process_group(process, timeout):
@@ -69,7 +96,9 @@ class SystemLauncher:
         cmd = roslaunch_command(self.port, self.package, self.launch_file, launch_args)
         self.log = open(os.path.join(self.out_dir, "launch.log"), "w")
         print("[mission] starting: %s (log: %s)" % (" ".join(cmd), self.log.name), flush=True)
-        self.process = subprocess.Popen(cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
+        self.process = subprocess.Popen(
+            cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, preexec_fn=own_group_ending_with_parent
+        )
 
     def wait_for_sim_time(self, timeout):
         """Block until the master runs and /use_sim_time is set: rospy reads it once, in init_node."""
@@ -108,13 +137,15 @@ class BagRecorder:
 
     def start(self):
         cmd = ["rosbag", "record", "--quiet", "-O", self.path] + self.topics
-        self.process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
+        self.process = subprocess.Popen(
+            cmd, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, preexec_fn=own_group_ending_with_parent
+        )
 
     def stop(self):
         """Stop recording and wait (up to 5 s) until rosbag has renamed `.bag.active` to the final file."""
         if self.process is None or self.process.poll() is not None:
             return
-        stop_process_group(self.process, timeout=30)
+        stop_process_group(self.process, timeout=RECORDER_STOP_TIMEOUT)
         for _ in range(50):
             if os.path.exists(self.path) and not os.path.exists(self.path + ".active"):
                 break

@@ -88,7 +88,7 @@ def test_the_launch_configuration_carries_every_option():
         ["--mrs-profile", "2.0"],
         ["--rtf", "nan"],
         ["--search", "spiral"],
-        ["--coverage-centroid-radius", "0.5"],
+        ["--coverage-margin", "0"],
     ],
 )
 def test_more_bad_options_are_refused(argv):

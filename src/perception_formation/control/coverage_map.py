@@ -2,9 +2,11 @@
 
 A drone marks the cells whose centres lie inside its camera footprint (from its odometry and the camera model,
 shrunk by the edge margin, the part in which an object is wholly in the image), and merges the summaries the
-other drones share. A summary is the seen cells as packed bits over a box of the global grid: (i0, j0, nx, ny,
-bytes), 79 bytes for the default 6 m disc with 0.5 m cells. Maps of the same cell size merge whatever
-their boxes (the overlap is used), so a summary made for a slightly different region is still useful.
+other drones share. The map keeps what the camera saw within `pad` cells around the region's box as well: the
+ground seen beyond the region's edge is known when the team moves on to the next region (its cells share the grid).
+A summary is the seen cells as packed bits over the map's box of the global grid: (i0, j0, nx, ny, bytes), 200
+bytes for the default 6 m disc with 0.5 m cells and the D435 footprint's 8-cell pad. Maps of the same cell size
+merge whatever their boxes (the overlap is used), so a summary made for another region is still useful.
 """
 
 import math
@@ -36,17 +38,25 @@ class CoverageSummary:
 
 
 class CoverageMap:
-    """Seen cells of one region (a CoverageRegion)."""
+    """Seen cells of one region (a CoverageRegion) and of `pad` cells around its box (the map's box: i0, j0, shape)."""
 
-    def __init__(self, region):
+    def __init__(self, region, pad=0):
+        if int(pad) < 0:
+            raise ValueError("coverage map pad must be >= 0 cells, got %r" % (pad,))
         self.region = region
-        self.seen = np.zeros(region.shape, dtype=bool)
-        ii, jj = np.meshgrid(np.arange(region.shape[0]), np.arange(region.shape[1]), indexing="ij")
-        self._centres = np.stack([(ii + region.i0 + 0.5) * region.cell, (jj + region.j0 + 0.5) * region.cell], axis=2)
+        self.pad = int(pad)
+        self.i0, self.j0 = region.i0 - self.pad, region.j0 - self.pad
+        self.shape = (region.shape[0] + 2 * self.pad, region.shape[1] + 2 * self.pad)
+        self.seen = np.zeros(self.shape, dtype=bool)
+        self._in_region = np.zeros(self.shape, dtype=bool)
+        self._in_region[self.pad : self.pad + region.shape[0], self.pad : self.pad + region.shape[1]] = region.mask
+        ii, jj = np.meshgrid(np.arange(self.shape[0]), np.arange(self.shape[1]), indexing="ij")
+        self._centres = np.stack([(ii + self.i0 + 0.5) * region.cell, (jj + self.j0 + 0.5) * region.cell], axis=2)
 
     def mark(self, position, heading, half_x, half_y):
         """Mark the cells whose centres lie in the rectangle of half extents half_x, half_y along the body axes,
-        centred at `position` (x, y) and turned by `heading`; the number of region cells newly seen."""
+        centred at `position` (x, y) and turned by `heading` (in the whole box); the number of region cells newly
+        seen."""
         if not (half_x > 0 and half_y > 0):
             return 0
         p = np.asarray(position, dtype=float).reshape(-1)[:2]
@@ -54,8 +64,8 @@ class CoverageMap:
         rel = self._centres - p
         along = rel[..., 0] * c + rel[..., 1] * s
         across = -rel[..., 0] * s + rel[..., 1] * c
-        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y) & self.region.mask
-        new = int(np.sum(inside & ~self.seen))
+        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        new = int(np.sum(inside & ~self.seen & self._in_region))
         self.seen |= inside
         return new
 
@@ -63,24 +73,27 @@ class CoverageMap:
     def fraction(self):
         """Share of the region's cells seen, in [0, 1] (1 for an empty region)."""
         total = self.region.cell_count
-        return 1.0 if total == 0 else float(np.sum(self.seen & self.region.mask)) / total
+        return 1.0 if total == 0 else float(np.sum(self.seen & self._in_region)) / total
 
     @property
     def seen_area_m2(self):
-        return float(np.sum(self.seen & self.region.mask)) * self.region.cell**2
+        """[m^2] of the region seen."""
+        return float(np.sum(self.seen & self._in_region)) * self.region.cell**2
 
     def is_seen(self, indices):
-        """(K,) booleans: the cells with global indices (K, 2) are seen."""
-        local = self.region.local(indices)
+        """(K,) booleans: the cells with global indices (K, 2) (in the map's box) are seen."""
+        local = np.asarray(indices, dtype=int).reshape(-1, 2) - np.array([self.i0, self.j0])
         return self.seen[local[:, 0], local[:, 1]] if len(local) else np.zeros(0, dtype=bool)
 
     def unseen_cells(self):
         """(K, 2) global indices of the region's cells not yet seen."""
-        return np.argwhere(self.region.mask & ~self.seen) + np.array([self.region.i0, self.region.j0])
+        return np.argwhere(self._in_region & ~self.seen) + np.array([self.i0, self.j0])
 
     def summary(self):
-        r = self.region
-        return CoverageSummary(r.cell, r.i0, r.j0, r.shape[0], r.shape[1], np.packbits(self.seen).tobytes())
+        """The seen cells of the whole box."""
+        return CoverageSummary(
+            self.region.cell, self.i0, self.j0, self.shape[0], self.shape[1], np.packbits(self.seen).tobytes()
+        )
 
     def merge(self, summary):
         """OR the summary's seen cells into this map (the overlap of the boxes); the number of cells newly seen.
@@ -91,14 +104,14 @@ class CoverageMap:
         if abs(summary.cell - self.region.cell) > 1e-9:
             raise ValueError("coverage summary of cell size %g, the map's is %g" % (summary.cell, self.region.cell))
         other = summary.mask()
-        r = self.region
-        lo_i, lo_j = max(r.i0, summary.i0), max(r.j0, summary.j0)
-        hi_i = min(r.i0 + r.shape[0], summary.i0 + summary.nx)
-        hi_j = min(r.j0 + r.shape[1], summary.j0 + summary.ny)
+        lo_i, lo_j = max(self.i0, summary.i0), max(self.j0, summary.j0)
+        hi_i = min(self.i0 + self.shape[0], summary.i0 + summary.nx)
+        hi_j = min(self.j0 + self.shape[1], summary.j0 + summary.ny)
         if lo_i >= hi_i or lo_j >= hi_j:
             return 0
-        mine = self.seen[lo_i - r.i0 : hi_i - r.i0, lo_j - r.j0 : hi_j - r.j0]
+        box = (slice(lo_i - self.i0, hi_i - self.i0), slice(lo_j - self.j0, hi_j - self.j0))
+        mine = self.seen[box]
         theirs = other[lo_i - summary.i0 : hi_i - summary.i0, lo_j - summary.j0 : hi_j - summary.j0]
-        new = int(np.sum(theirs & ~mine & r.mask[lo_i - r.i0 : hi_i - r.i0, lo_j - r.j0 : hi_j - r.j0]))
+        new = int(np.sum(theirs & ~mine & self._in_region[box]))
         mine |= theirs
         return new

@@ -7,23 +7,25 @@ consecutive cells whose sizes differ by at most one cell. Each part is then a ba
 are grid rows (plus at most one partial row), so its boustrophedon lanes are long and its neighbours meet it
 along one edge, not in a patchwork. Band k goes to the k-th name in sorted order.
 
-The result depends only on the region's cells and the set of names, so every drone that shares them computes the
-same parts; when a drone is lost, the survivors' parts are recomputed over the whole region, and what the lost
-drone did not cover falls into theirs (the coverage map skips what is already seen).
+The result depends only on the cells to split and the set of names, so every drone that shares them computes the
+same parts. The search splits the region's cells not yet seen in the merged coverage map (control.coverage_search),
+so a new region that overlaps ground already seen, or the rest of the region when a drone is lost, is shared out
+by the area left to cover.
 """
 
 import numpy as np
 
 
-def partition(region, names):
-    """{name: (K_n, 2) global cell indices} for the sorted, distinct `names`; every region cell in exactly one part.
+def partition(region, names, cells=None):
+    """{name: (K_n, 2) global cell indices} for the sorted, distinct `names`; every cell to split (`cells`, global
+    indices; the region's cells by default) in exactly one part.
 
     Part sizes differ by at most one cell. A part is empty only when there are more names than cells.
     """
     team = sorted(set(names))
     if not team:
         raise ValueError("partition needs at least one name")
-    cells = region.cell_indices()
+    cells = region.cell_indices() if cells is None else np.asarray(cells, dtype=int).reshape(-1, 2)
     order = np.lexsort((cells[:, 0], cells[:, 1]))  # by row j, then column i: the last key sorts first
     cells = cells[order]
     bounds = np.linspace(0, len(cells), len(team) + 1).round().astype(int)

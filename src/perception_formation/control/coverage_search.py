@@ -113,6 +113,9 @@ class CoverageSearch:
         self._waited = 0.0  # [s] the goal point has waited at that point
         self._region_spec = None
         self._hold = None
+        self._part = None
+        # the map keeps what the camera sees around the region's box as well (for the next region)
+        self._pad = int(math.ceil(max(footprint.half_x, footprint.half_y) / self.cell))
 
     # -- what the team shares ----------------------------------------------------------------------------------
     def set_region(self, center, radius):
@@ -130,7 +133,7 @@ class CoverageSearch:
         else:
             region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
         old = self.map
-        self.region, self.map, self._region_spec = region, CoverageMap(region), spec
+        self.region, self.map, self._region_spec = region, CoverageMap(region, self._pad), spec
         if old is not None:
             self.map.merge(old.summary())
         self._new_plan()
@@ -155,6 +158,7 @@ class CoverageSearch:
     def _new_plan(self):
         self.epoch += 1
         self.path = None
+        self._part = None
         self._hold = None
 
     # -- reading -----------------------------------------------------------------------------------------------
@@ -167,10 +171,13 @@ class CoverageSearch:
         return self.map is not None and self.map.fraction >= self.threshold
 
     def own_part(self):
-        """(K, 2) global cell indices of the own part under the current plan."""
+        """(K, 2) global cell indices of the own part under the current plan: the share of the region's cells not
+        seen when the plan was made (the first goal under it)."""
         if self.region is None or not self.names:
             return np.zeros((0, 2), dtype=int)
-        return partition(self.region, self.names)[self.own_name]
+        if self._part is None:
+            self._part = partition(self.region, self.names, self.map.unseen_cells())[self.own_name]
+        return self._part
 
     # -- the tick ----------------------------------------------------------------------------------------------
     def mark(self, own, heading):

@@ -5,8 +5,8 @@ take off all drones, record the centroid of their positions, switch motion on, s
 once the drones' estimates agree, wait until every drone holds its slot, hold, land. The search (--search) is the
 thesis' automatic circle widened step by step, then laps around the fused centroid (circle), or the cooperative
 coverage search (coverage): the disc of --search-radius around the recorded centroid until the drones' merged
-coverage maps reach the threshold, then discs of --coverage-centroid-radius around the fused centroid while they
-find new objects. Every phase has a timeout; progress is printed; every
+coverage maps reach the threshold, then discs around the fused centroid reaching --coverage-margin beyond the
+farthest known object while they find new objects. Every phase has a timeout; progress is printed; every
 phase and result is published as a JSON event on /mission/events for the bag. rospy must be initialised.
 """
 
@@ -42,6 +42,8 @@ LANDED_HEIGHT_M = 0.3
 #: [s] take-off and landing timeouts; how long the drones may take to agree again after a lap.
 TAKEOFF_TIMEOUT_S = LANDING_TIMEOUT_S = 60.0
 AGREEMENT_TIMEOUT_S = 15.0
+#: --search coverage: at most this many regions around the known objects after the search region
+MAX_FOLLOW_UP_REGIONS = 5
 
 
 def map_alignment(uavs):
@@ -248,20 +250,24 @@ class Mission:
         return True
 
     def coverage_search(self):
-        """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then discs of
-        --coverage-centroid-radius around the fused centroid while they find new objects (at most 3)."""
+        """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then discs
+        around the fused centroid while they find new objects (at most MAX_FOLLOW_UP_REGIONS). A follow-up disc
+        reaches --coverage-margin beyond the farthest known object (the objects' spread), so it takes in the ground
+        next to every object found, also at the edge of the cluster where a missing object biases the centroid;
+        the ground already seen is not flown again (the drones' maps keep it)."""
         state = self.start_search()
         centre = (state.search_center.x, state.search_center.y)
         if not self.cover(centre, self.args.search_radius, "the search region", self.start_motion):
             return False
-        for _ in range(3):
+        for _ in range(MAX_FOLLOW_UP_REGIONS):
             if self.team.objects_known() == 0:
                 self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
                 return False
             if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
                 return False
             centre, before = self.team.agreed_estimate()
-            if not self.cover(centre, self.args.coverage_centroid_radius, "the region around the fused centroid"):
+            radius = self.team.spread_radius() + self.args.coverage_margin
+            if not self.cover(centre, radius, "the region around the known objects"):
                 return False
             if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
                 return False

@@ -54,10 +54,11 @@ def parse_args(argv):
         "--centroid-lap-radius", type=float, default=4.0, help="[m] radius of the final laps around the fused centroid"
     )
     parser.add_argument(
-        "--coverage-centroid-radius",
+        "--coverage-margin",
         type=float,
-        default=8.0,
-        help="[m] --search coverage: radius of the discs covered around the fused centroid after the search region",
+        default=2.0,
+        help="[m] --search coverage: the regions after the search region reach this far beyond the farthest known "
+        "object from the fused centroid",
     )
     parser.add_argument(
         "--search-speed",
@@ -96,8 +97,8 @@ def parse_args(argv):
         parser.error("--search-speed must be > 0")
     if not args.centroid_lap_radius >= 1.0:
         parser.error("--centroid-lap-radius must be >= 1")
-    if not args.coverage_centroid_radius >= 1.0:
-        parser.error("--coverage-centroid-radius must be >= 1")
+    if not args.coverage_margin > 0:
+        parser.error("--coverage-margin must be > 0")
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
     if not (args.rtf > 0 and math.isfinite(args.rtf)):

@@ -190,6 +190,12 @@ class TeamView:
             offsets = dict(self.frame_offsets)
         return {u: np.asarray(centre, dtype=float)[:2] - offsets.get(u, np.zeros(2)) for u in self.uavs}
 
+    def spread_radius(self):
+        """[m] the largest horizontal spread of the objects around the centroid among the living drones' valid
+        estimates (0 without one)."""
+        spreads = [e.spread_radius for e in self.estimates().values() if e.valid and math.isfinite(e.spread_radius)]
+        return max(spreads) if spreads else 0.0
+
     def objects_known(self):
         """The smallest number of objects any drone's valid estimate rests on (0 while one has none)."""
         estimates = self.estimates()

@@ -189,6 +189,19 @@ def test_summary_round_trip_and_merge_of_other_boxes():
         b.merge(CoverageSummary(0.5, s.i0, s.j0, s.nx, s.ny, s.bits[:-1]))
 
 
+def test_map_keeps_the_ground_seen_around_the_region_for_the_next_region():
+    region = CoverageRegion.from_disc((0, 0), 3.0, 0.5)
+    m = CoverageMap(region, pad=4)
+    assert m.shape == (region.shape[0] + 8, region.shape[1] + 8)
+    assert m.mark((4.5, 0.0), 0.0, 1.0, 1.0) == 0  # beyond the disc's box: no region cell, but remembered
+    assert m.fraction == 0.0 and m.seen.sum() == 16
+    bigger = CoverageMap(CoverageRegion.from_disc((0, 0), 6.0, 0.5))
+    assert bigger.merge(m.summary()) == 16
+    assert bigger.seen_area_m2 == pytest.approx(16 * 0.25)
+    with pytest.raises(ValueError):
+        CoverageMap(region, pad=-1)
+
+
 # -- the search --------------------------------------------------------------------------------------------------
 def test_polyline_point_and_projection():
     line = Polyline([[0, 0], [4, 0], [4, 3]])
@@ -299,3 +312,21 @@ def test_goal_waits_at_a_turn_for_the_drone_then_gives_up_after_the_corner_wait(
             break
     g = s2.goal(s2.path.points[1] + [0.3, 0.0], 0.2)  # the drone arrives: the goal point goes on at once
     assert not np.allclose(g, s2.path.points[1])
+
+
+def test_a_new_region_is_split_by_the_ground_it_has_left_to_see():
+    searches = [CoverageSearch(n, FOOTPRINT, safety_area=SQUARE) for n in ("uav1", "uav2")]
+    for cov in searches:
+        cov.set_team(["uav1", "uav2"])
+        cov.set_region((0.0, 0.0), 4.0)
+        for x in np.arange(-4.0, 4.1, 1.0):  # the first disc wholly seen, and the ground around it
+            cov.mark((x, 0.0, 5.0), 0.0)
+            cov.mark((x, 3.0, 5.0), 0.0)
+            cov.mark((x, -3.0, 5.0), 0.0)
+        assert cov.complete
+        cov.set_region((4.0, 0.0), 4.0)  # overlaps the first disc: only the rest is split
+    unseen = searches[0].map.unseen_cells()
+    assert 0 < len(unseen) < 0.8 * searches[0].region.cell_count
+    parts = [cov.own_part() for cov in searches]
+    assert abs(len(parts[0]) - len(parts[1])) <= 1 and len(parts[0]) + len(parts[1]) == len(unseen)
+    assert not np.any(searches[0].map.is_seen(np.vstack(parts)))

@@ -5,7 +5,8 @@ polygon, clipped to the safety area) and the sorted names of the live team membe
 plan's epoch counts the changes of either; a drone adopts a neighbour's higher epoch, so the team shows one
 number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
 where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
-was to its first lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
+was to its first lane, and wherever the camera over the goal point would see no cell of the part left to see, e.g.
+across ground already seen between two pieces of a lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
 filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of
 it, so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
 cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part
@@ -209,6 +210,8 @@ class CoverageSearch:
         if self.progress < self.path.length:
             s_drone = self.path.project(own_xy, self.progress - 2.0 * self.lookahead, self.progress + self.lookahead)
             transit = len(self.path.points) > 1 and self.progress < self.path.cumulative[1]
+            if not transit:
+                transit = not self._new_ground_at(self.path.point_at(self.progress))
             step = (self.transit_speed if transit else self.speed) * max(dt, 0.0)
             points = self.path.points
             while self._corner < len(points) and (
@@ -221,6 +224,16 @@ class CoverageSearch:
             self._waited = self._waited + dt if self.progress >= cap and dt > 0 else 0.0
             return self.path.point_at(self.progress)
         return self._cleanup_goal(own_xy)
+
+    def _new_ground_at(self, xy):
+        """True when the camera over `xy` would see a cell of the own part not yet seen (within one cell)."""
+        cells = self.own_part()
+        cells = cells[~self.map.is_seen(cells)]
+        if len(cells) == 0:
+            return False
+        d = np.abs(self.region.centres(cells) - xy)
+        half_x, half_y = self.lanes.reach + self.cell, 0.5 * self.lanes.width + self.cell
+        return bool(np.any((d[:, 0] <= half_x) & (d[:, 1] <= half_y)))
 
     def _cleanup_goal(self, own_xy):
         """Towards the nearest unseen cell of the own part, else of the region, at most the lookahead away."""

@@ -330,3 +330,24 @@ def test_a_new_region_is_split_by_the_ground_it_has_left_to_see():
     parts = [cov.own_part() for cov in searches]
     assert abs(len(parts[0]) - len(parts[1])) <= 1 and len(parts[0]) + len(parts[1]) == len(unseen)
     assert not np.any(searches[0].map.is_seen(np.vstack(parts)))
+
+
+def test_goal_crosses_ground_already_seen_at_the_transit_speed():
+    strip = [[0, 0], [30, 0], [30, 4], [0, 4]]
+    cov = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE, polygon=strip, speed=0.444, transit_speed=1.0)
+    cov.set_team(["uav1"])
+    cov.set_region(None, None)
+    cov.map.mark((15.0, 2.0), 0.0, 7.0, 3.0)  # the middle, x 8 .. 22, seen already: the lane is in two pieces
+    drone, steps = np.array([0.0, 2.0]), {}
+    for _ in range(400):
+        goal = cov.goal(drone, 0.2)
+        steps[round(float(goal[0]), 1)] = float(np.linalg.norm(goal - drone))
+        drone = goal
+        if cov.progress >= cov.path.length:
+            break
+    at = np.array(sorted(steps))
+    assert at.max() > 25.0  # the whole lane was flown
+    over_new = [steps[x] for x in at if 2.5 < x < 5.0 or 25.0 < x < 27.5]
+    over_seen = [steps[x] for x in at if 12.0 < x < 18.0]
+    assert over_new and np.allclose(over_new, 0.444 * 0.2, atol=1e-6)
+    assert over_seen and np.allclose(over_seen, 1.0 * 0.2, atol=1e-6)

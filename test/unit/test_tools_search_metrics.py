@@ -48,6 +48,17 @@ def test_union_of_summaries_adds_the_drones_maps():
     assert sm.union_of_summaries([]) is None
 
 
+def test_union_of_summaries_counts_only_the_covered_regions():
+    region = CoverageRegion.from_disc((0, 0), 2.0, 0.5)
+    m = CoverageMap(region, pad=6)
+    m.mark((0, 0), 0.0, 1.0, 1.0)  # in the disc: 16 cells
+    m.mark((4, 0), 0.0, 1.0, 1.0)  # beyond it, remembered by the map: 16 cells
+    s = m.summary()
+    summaries = [(s.cell, s.i0, s.j0, s.nx, s.ny, s.bits)]
+    assert sm.union_of_summaries(summaries).seen_area_m2 == pytest.approx(32 * 0.25)
+    assert sm.union_of_summaries(summaries, [((0.0, 0.0), 2.0)]).seen_area_m2 == pytest.approx(16 * 0.25)
+
+
 def test_coverage_bound():
     assert sm.coverage_bound_s(113.0, 3, 5.2, 0.444) == pytest.approx(113.0 / (3 * 5.2 * 0.444))
     assert sm.coverage_bound_s(None, 3, 5.2, 0.444) is None

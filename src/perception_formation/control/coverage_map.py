@@ -4,8 +4,8 @@ A drone marks the cells whose centres lie inside its camera footprint (from its 
 shrunk by the edge margin, the part in which an object is wholly in the image), and merges the summaries the
 other drones share. The map keeps what the camera saw within `pad` cells around the region's box as well: the
 ground seen beyond the region's edge is known when the team moves on to the next region (its cells share the grid).
-A summary is the seen cells as packed bits over the map's box of the global grid: (i0, j0, nx, ny, bytes), 200
-bytes for the default 6 m disc with 0.5 m cells and the D435 footprint's 8-cell pad. Maps of the same cell size
+A summary is the seen cells as packed bits over the map's box of the global grid: (i0, j0, nx, ny, bytes), 172
+bytes for the default 6 m disc with 0.5 m cells and the 6-cell pad of the D435 footprint at 5 m. Maps of the same cell size
 merge whatever their boxes (the overlap is used), so a summary made for another region is still useful.
 """
 

@@ -190,7 +190,10 @@ class Analysis:
         det_t = np.concatenate([np.repeat(r.det_t, r.det_count) for r in recs.values()] or [np.zeros(0)])
         det_p = [p for r in recs.values() for p in r.det_points]
         self.swept = search_metrics.swept_map(list(self.paths.values()), begin, end)
-        self.coverage_union = search_metrics.union_of_summaries([s for r in recs.values() for s in r.cov_summaries])
+        discs = [(e["center"], float(e["radius"])) for e in self.data.events if e.get("event") == "coverage_region"]
+        self.coverage_union = search_metrics.union_of_summaries(
+            [s for r in recs.values() for s in r.cov_summaries], discs
+        )
         finals = [r.cov_fraction[-1] for r in recs.values() if r.cov_fraction]
         areas = [r.cov_region_area[-1] for r in recs.values() if r.cov_region_area]
         return {

@@ -80,9 +80,11 @@ def swept_map(tracks, t_start, t_end, footprint=None, heading=0.0, step=SWEPT_ST
     return swept
 
 
-def union_of_summaries(summaries):
+def union_of_summaries(summaries, discs=()):
     """CoverageMap over the box of every summary ((cell, i0, j0, nx, ny, bits) tuples of one cell size) with the
-    union of their seen cells; None without summaries."""
+    union of their seen cells; None without summaries. `discs` ((centre, radius) of the regions the mission
+    covered): the map's region is their union (a summary also holds the ground seen around its region), else the
+    whole box."""
     summaries = [CoverageSummary(*s) for s in summaries]
     summaries = [s for s in summaries if not s.problem()]
     if not summaries:
@@ -91,7 +93,14 @@ def union_of_summaries(summaries):
     summaries = [s for s in summaries if abs(s.cell - cell) < 1e-9]
     i0, j0 = min(s.i0 for s in summaries), min(s.j0 for s in summaries)
     i1, j1 = max(s.i0 + s.nx for s in summaries), max(s.j0 + s.ny for s in summaries)
-    union = CoverageMap(CoverageRegion(cell, i0, j0, np.ones((i1 - i0, j1 - j0), dtype=bool)))
+    inside = np.ones((i1 - i0, j1 - j0), dtype=bool)
+    if discs:
+        ii, jj = np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), indexing="ij")
+        x, y = (ii + 0.5) * cell, (jj + 0.5) * cell
+        inside = np.zeros_like(inside)
+        for centre, radius in discs:
+            inside |= (x - centre[0]) ** 2 + (y - centre[1]) ** 2 <= radius * radius
+    union = CoverageMap(CoverageRegion(cell, i0, j0, inside))
     for s in summaries:
         union.merge(s)
     return union

@@ -5,8 +5,8 @@ shrunk by the edge margin, the part in which an object is wholly in the image), 
 other drones share. The map keeps what the camera saw within `pad` cells around the region's box as well: the
 ground seen beyond the region's edge is known when the team moves on to the next region (its cells share the grid).
 A summary is the seen cells as packed bits over the map's box of the global grid: (i0, j0, nx, ny, bytes), 172
-bytes for the default 6 m disc with 0.5 m cells and the 6-cell pad of the D435 footprint at 5 m. Maps of the same cell size
-merge whatever their boxes (the overlap is used), so a summary made for another region is still useful.
+bytes for the default 6 m disc with 0.5 m cells and the 6-cell pad of the D435 footprint at 5 m. Maps of the same
+cell size merge whatever their boxes (the overlap is used), so a summary made for another region is still useful.
 """
 
 import math

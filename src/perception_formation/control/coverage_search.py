@@ -3,8 +3,9 @@
 Every drone computes the same partition from what all drones share: the region (search centre and radius, or a
 polygon, clipped to the safety area), its cells not yet seen in the merged coverage map when the plan starts, and
 the sorted names of the live team members (from their claims). The plan's epoch counts the changes of region or
-team; a drone adopts a neighbour's higher epoch, so the team shows one number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
-where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
+team; a drone adopts a neighbour's higher epoch, so the team shows one number per plan.
+
+Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
 was to its first lane, and wherever the camera over the goal point would see no cell of the part left to see, e.g.
 across ground already seen between two pieces of a lane; held at most `lookahead` ahead of the drone, so a drone
 slowed by a neighbour or the safety filter does not lose its path, and held at each turn of the path until the

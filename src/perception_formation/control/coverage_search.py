@@ -5,15 +5,16 @@ polygon, clipped to the safety area), its cells not yet seen in the merged cover
 the sorted names of the live team members (from their claims). The plan's epoch counts the changes of region or
 team; a drone adopts a neighbour's higher epoch, so the team shows one number per plan.
 
-Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
-was to its first lane, and wherever the camera over the goal point would see no cell of the part left to see, e.g.
-across ground already seen between two pieces of a lane; held at most `lookahead` ahead of the drone, so a drone
-slowed by a neighbour or the safety filter does not lose its path, and held at each turn of the path until the
-drone is within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it
-would have to come back for; a drone that cannot get there, e.g. held by the safety filter, is let on after
-CORNER_WAIT_S). With its path done and its part not yet wholly seen, it flies to the nearest unseen cell of its
-part, then of the region (what a slow or lost drone left). The search is complete when the merged coverage map
-reaches the threshold: the drone then holds where it is.
+Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a
+goal point moving at the search speed; at the transit speed on the way from where the drone was to its first lane,
+and wherever the camera over the goal point would see no cell of the part left to see (e.g. across ground already
+seen between two pieces of a lane). The goal point is held at most `lookahead` ahead of the drone, so a drone
+slowed by a neighbour or the safety filter does not lose its path, and at each turn of the path until the drone is
+within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it would have to
+come back for (a drone that cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With
+its path done and its part not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region
+(what a slow or lost drone left). The search is complete when the merged coverage map reaches the threshold: the
+drone then holds where it is.
 """
 
 import math

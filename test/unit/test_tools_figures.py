@@ -31,7 +31,7 @@ def position(uav, t):
     return [x, y, z]
 
 
-def synthetic_bag(with_references=True, uav2_claims_until=None, uav2_died_at=None):
+def synthetic_bag(with_references=True, uav2_claims_until=None, uav2_died_at=None, uav2_odometry_until=None):
     data = mission_timeline(["uav1", "uav2"], seed=3)
     if uav2_died_at is not None:
         event(data, uav2_died_at, event="drone_died", uav="uav2")
@@ -39,6 +39,8 @@ def synthetic_bag(with_references=True, uav2_claims_until=None, uav2_died_at=Non
     data.add("/stub_sim/ground_truth/objects", NS(markers=markers), 0.0)
     for uav in ("uav1", "uav2"):
         for t in np.arange(0.0, 55.0, 0.1):
+            if uav == "uav2" and uav2_odometry_until is not None and t > uav2_odometry_until:
+                break
             odom = NS(header=header(t), pose=NS(pose=NS(position=point(position(uav, t)))))
             data.add("/%s/odometry/odom_main" % uav, odom, t)
         for t in np.arange(5.0, 50.0, 0.5):
@@ -109,6 +111,12 @@ def test_a_drone_dead_before_the_command_is_not_waited_for():
     assert m["formation_members"] == ["uav1", "uav2"] and m["time_to_formation_s"] is None
     m = Analysis(synthetic_bag(uav2_died_at=18.0)).m
     assert m["formation_members"] == ["uav1", "uav2"] and m["time_to_formation_s"] == pytest.approx(9.5, abs=0.06)
+
+
+def test_a_dead_drones_short_odometry_does_not_cut_the_time_grid():
+    m = Analysis(synthetic_bag(uav2_claims_until=15.0, uav2_died_at=15.0, uav2_odometry_until=15.0)).m
+    assert m["formation_members"] == ["uav1"] and m["time_to_formation_s"] == pytest.approx(9.5, abs=0.06)
+    assert m["formation_rms_error_m"] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_every_figure_is_written_with_content(report_dir):

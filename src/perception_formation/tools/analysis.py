@@ -14,6 +14,8 @@ from perception_formation.tools.bag import TRUTH_OBJECTS_TOPIC, TRUTH_WORLD_TOPI
 
 #: Safety distance [m] when neither the command line nor the start event gives one.
 DEFAULT_SAFETY_DISTANCE = 1.5
+#: [s] a drone that died and whose odometry ended this long before the others' is left out of the common time grids
+DEAD_TRACK_S = 5.0
 
 #: MotionState.MODE_FORM_FORMATION (msg/MotionState.msg), without importing the built message.
 MODE_FORM_FORMATION = 1
@@ -167,8 +169,21 @@ class Analysis:
             )
             for u, r in recs.items()
         }
-        self.grid = metrics.time_grid(list(self.paths.values()))
+        self.grid = metrics.time_grid(list(self.flying_paths().values()))
         self.m = self._compute(recs)
+
+    def flying_paths(self):
+        """The odometry paths of every drone but one the mission saw die whose odometry ended before the others'
+        (a dead drone's short track would cut the common time grid of the formation and separation measures to the
+        time of its death)."""
+        ends = [p.t[-1] for p in self.paths.values() if len(p)]
+        if not ends:
+            return dict(self.paths)
+        dead = {u for u, _ in self.timeline.deaths}
+        last = max(ends)
+        return {
+            u: p for u, p in self.paths.items() if not (u in dead and (not len(p) or p.t[-1] < last - DEAD_TRACK_S))
+        }
 
     def formation_members(self, errors, tl):
         """The slot errors of the drones in the formation: all but those the mission saw die before the
@@ -302,9 +317,10 @@ class Analysis:
         m["hold_window_s"] = [tl.hold_start, tl.hold_end]
         m["formation_rms_error_m"] = metrics.rms_in_window(grid, members, tl.hold_start, tl.hold_end)
 
-        flight_grid = metrics.time_grid(list(self.paths.values()), tl.flight_start, tl.flight_end)
+        flying = self.flying_paths()
+        flight_grid = metrics.time_grid(list(flying.values()), tl.flight_start, tl.flight_end)
         self.flight_grid = flight_grid
-        self.pairs = metrics.pairwise_distances(self.paths, flight_grid)
+        self.pairs = metrics.pairwise_distances(flying, flight_grid)
         d_min, pair, t_min = metrics.min_pairwise_distance(self.pairs, flight_grid)
         m["min_pairwise_distance_m"] = d_min
         m["min_pairwise_pair"] = pair

@@ -7,8 +7,8 @@ import pytest
 from perception_formation.tools.team import AGREEMENT_RADIUS_M, TeamView
 
 
-def estimate(x, y, n=3, valid=True):
-    return NS(position=NS(x=x, y=y, z=0.0), num_objects=n, valid=valid)
+def estimate(x, y, n=3, valid=True, spread=0.0):
+    return NS(position=NS(x=x, y=y, z=0.0), num_objects=n, valid=valid, spread_radius=spread)
 
 
 def odometry(x, y, z):
@@ -109,3 +109,12 @@ def test_with_alignment_a_map_sharing_too_few_objects_cannot_agree():
     team.on_estimate("a", shifted_estimate((0.0, 0.0)))
     team.on_estimate("b", shifted_estimate((0.0, 0.0), objects=MAP[:1]))
     assert team.agreed_estimate() is None
+
+
+def test_spread_radius_is_the_largest_valid_spread():
+    team = TeamView(["a", "b", "c"])
+    assert team.spread_radius() == 0.0
+    team.on_estimate("a", estimate(0, 0, spread=4.5))
+    team.on_estimate("b", estimate(0, 0, spread=5.25))
+    team.on_estimate("c", estimate(0, 0, valid=False, spread=9.0))
+    assert team.spread_radius() == pytest.approx(5.25)

@@ -43,7 +43,7 @@ LANDED_HEIGHT_M = 0.3
 TAKEOFF_TIMEOUT_S = LANDING_TIMEOUT_S = 60.0
 AGREEMENT_TIMEOUT_S = 15.0
 #: --search coverage: at most this many regions around the known objects after the search region
-MAX_FOLLOW_UP_REGIONS = 5
+MAX_FOLLOW_UP_REGIONS = 10
 
 
 def map_alignment(uavs):

@@ -1,16 +1,20 @@
 """One drone's part of the cooperative coverage search: region -> partition -> own boustrophedon -> goal point.
 
 Every drone computes the same partition from what all drones share: the region (search centre and radius, or a
-polygon, clipped to the safety area) and the sorted names of the live team members (from their claims). The
-plan's epoch counts the changes of either; a drone adopts a neighbour's higher epoch, so the team shows one
-number per plan. Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from
-where it is, behind a goal point moving at the search speed (at the transit speed on the way from where the drone
-was to its first lane; held at most `lookahead` ahead of the drone, so a drone slowed by a neighbour or the safety
-filter does not lose its path, and held at each turn of the path until the drone is within `corner_tolerance` of
-it, so that it does not cut the corners at the lane ends, whose cells it would have to come back for; a drone that
-cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With its path done and its part
-not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region (what a slow or lost drone
-left). The search is complete when the merged coverage map reaches the threshold: the drone then holds where it is.
+polygon, clipped to the safety area), its cells not yet seen in the merged coverage map when the plan starts, and
+the sorted names of the live team members (from their claims). The plan's epoch counts the changes of region or
+team; a drone adopts a neighbour's higher epoch, so the team shows one number per plan.
+
+Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a
+goal point moving at the search speed; at the transit speed on the way from where the drone was to its first lane,
+and wherever the camera over the goal point would see no cell of the part left to see (e.g. across ground already
+seen between two pieces of a lane). The goal point is held at most `lookahead` ahead of the drone, so a drone
+slowed by a neighbour or the safety filter does not lose its path, and at each turn of the path until the drone is
+within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it would have to
+come back for (a drone that cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With
+its path done and its part not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region
+(what a slow or lost drone left). The search is complete when the merged coverage map reaches the threshold: the
+drone then holds where it is.
 """
 
 import math
@@ -113,6 +117,9 @@ class CoverageSearch:
         self._waited = 0.0  # [s] the goal point has waited at that point
         self._region_spec = None
         self._hold = None
+        self._part = None
+        # the map keeps what the camera sees around the region's box as well (for the next region)
+        self._pad = int(math.ceil(max(footprint.half_x, footprint.half_y) / self.cell))
 
     # -- what the team shares ----------------------------------------------------------------------------------
     def set_region(self, center, radius):
@@ -130,7 +137,7 @@ class CoverageSearch:
         else:
             region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
         old = self.map
-        self.region, self.map, self._region_spec = region, CoverageMap(region), spec
+        self.region, self.map, self._region_spec = region, CoverageMap(region, self._pad), spec
         if old is not None:
             self.map.merge(old.summary())
         self._new_plan()
@@ -155,6 +162,7 @@ class CoverageSearch:
     def _new_plan(self):
         self.epoch += 1
         self.path = None
+        self._part = None
         self._hold = None
 
     # -- reading -----------------------------------------------------------------------------------------------
@@ -167,10 +175,13 @@ class CoverageSearch:
         return self.map is not None and self.map.fraction >= self.threshold
 
     def own_part(self):
-        """(K, 2) global cell indices of the own part under the current plan."""
+        """(K, 2) global cell indices of the own part under the current plan: the share of the region's cells not
+        seen when the plan was made (the first goal under it)."""
         if self.region is None or not self.names:
             return np.zeros((0, 2), dtype=int)
-        return partition(self.region, self.names)[self.own_name]
+        if self._part is None:
+            self._part = partition(self.region, self.names, self.map.unseen_cells())[self.own_name]
+        return self._part
 
     # -- the tick ----------------------------------------------------------------------------------------------
     def mark(self, own, heading):
@@ -202,6 +213,8 @@ class CoverageSearch:
         if self.progress < self.path.length:
             s_drone = self.path.project(own_xy, self.progress - 2.0 * self.lookahead, self.progress + self.lookahead)
             transit = len(self.path.points) > 1 and self.progress < self.path.cumulative[1]
+            if not transit:
+                transit = not self._new_ground_at(self.path.point_at(self.progress))
             step = (self.transit_speed if transit else self.speed) * max(dt, 0.0)
             points = self.path.points
             while self._corner < len(points) and (
@@ -214,6 +227,16 @@ class CoverageSearch:
             self._waited = self._waited + dt if self.progress >= cap and dt > 0 else 0.0
             return self.path.point_at(self.progress)
         return self._cleanup_goal(own_xy)
+
+    def _new_ground_at(self, xy):
+        """True when the camera over `xy` would see a cell of the own part not yet seen (within one cell)."""
+        cells = self.own_part()
+        cells = cells[~self.map.is_seen(cells)]
+        if len(cells) == 0:
+            return False
+        d = np.abs(self.region.centres(cells) - xy)
+        half_x, half_y = self.lanes.reach + self.cell, 0.5 * self.lanes.width + self.cell
+        return bool(np.any((d[:, 0] <= half_x) & (d[:, 1] <= half_y)))
 
     def _cleanup_goal(self, own_xy):
         """Towards the nearest unseen cell of the own part, else of the region, at most the lookahead away."""

@@ -84,11 +84,7 @@ class ConstantVelocityKF:
         r = symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
             raise ValueError("measurement and its covariance must be finite")
-        prior_info = np.linalg.inv(self.P[:3, :3])
-        measurement_info = np.linalg.inv(r)
-
-        def trace(w):
-            return float(np.trace(np.linalg.inv(w * prior_info + (1.0 - w) * measurement_info)))
+        trace = intersection_trace(np.linalg.inv(self.P[:3, :3]), np.linalg.inv(r))
 
         lo, hi = 1e-3, 1.0 - 1e-3
         ratio = (np.sqrt(5.0) - 1.0) / 2.0
@@ -108,3 +104,21 @@ class ConstantVelocityKF:
         self.P = symmetrise(self.P * np.outer(scale, scale))
         self.update(z, r / (1.0 - w))
         return w
+
+
+def intersection_trace(prior_info, measurement_info):
+    """w -> trace((w A + (1 - w) B)^-1) for A = prior_info, B = measurement_info (both SPD 3x3), in plain floats.
+
+    With B = L L^T and L^-1 A L^-T = V diag(lam) V^T, w A + (1 - w) B = L V diag(w lam + 1 - w) V^T L^T, so the
+    trace is sum_i c_i / (1 + w (lam_i - 1)) with c_i the squared norm of column i of L^-T V: one Cholesky and one
+    3x3 eigendecomposition instead of a matrix inverse per golden-section step (SensFuse corrects on every frame).
+    Raises LinAlgError when B is not positive definite."""
+    l_inv = np.linalg.inv(np.linalg.cholesky(measurement_info))
+    lam, v = np.linalg.eigh(symmetrise(l_inv.dot(prior_info).dot(l_inv.T)))
+    c = np.sum(l_inv.T.dot(v) ** 2, axis=0)
+    terms = [(float(ci), float(li) - 1.0) for ci, li in zip(c, lam)]
+
+    def trace(w):
+        return sum(ci / (1.0 + w * di) for ci, di in terms)
+
+    return trace

@@ -13,12 +13,13 @@ the map holds at most `max_objects` tracks (new tracks beyond it are not started
 
 import numpy as np
 
-from perception_formation.fusion.gating import mahalanobis_squared
 from perception_formation.fusion.kalman import symmetrise
 
 #: default caps on the work per frame and per merge (a real world holds tens of objects)
 MAX_DETECTIONS = 256
 MAX_OBJECTS = 64
+I3 = np.eye(3)
+I3.flags.writeable = False
 
 
 class MapObject:
@@ -92,19 +93,15 @@ class ObjectMap:
         """Associate and fuse one frame of detections: iterable of (colour, position (3,), covariance 3x3)."""
         dt = 0.0 if self._stamp is None else max(stamp - self._stamp, 0.0)
         self._stamp = stamp if self._stamp is None else max(self._stamp, stamp)
-        for o in self.objects:
-            o.covariance = o.covariance + self.process_noise * dt * np.eye(3)
+        if self.process_noise * dt > 0.0:
+            drift = self.process_noise * dt * I3
+            for o in self.objects:
+                o.covariance = o.covariance + drift
         detections = [
             (c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
             for c, z, r in list(detections)[: self.max_detections]
         ]
-        pairs = []
-        for d, (color, z, r) in enumerate(detections):
-            for k, o in enumerate(self.objects):
-                if o.color == color:
-                    d2 = mahalanobis_squared(z - o.position, o.covariance + r + self.association_noise)
-                    if d2 <= self.gate_chi2:
-                        pairs.append((not o.confirmed, d2, d, k))
+        pairs = self._gated_pairs(detections)
         used_d, used_k = set(), set()
         for _, _, d, k in sorted(pairs):  # confirmed objects first, so a stray new track cannot steal detections
             if d in used_d or k in used_k:
@@ -119,10 +116,32 @@ class ObjectMap:
                 self._next_id += 1
         self.objects = [o for o in self.objects if o.confirmed or stamp - o.last_seen <= self.tentative_timeout]
 
+    def _gated_pairs(self, detections):
+        """(unconfirmed, d2, detection, object) for every detection within the gate of an object of its colour;
+        all squared Mahalanobis distances of the frame in one batched solve (SensFuse associates every frame)."""
+        if not detections or not self.objects:
+            return []
+        same = np.array([[o.color == c for o in self.objects] for c, _, _ in detections])
+        if not same.any():
+            return []
+        d_idx, k_idx = np.nonzero(same)
+        z = np.array([z for _, z, _ in detections])
+        r = np.array([r for _, _, r in detections])
+        positions = np.array([o.position for o in self.objects])
+        covs = np.array([o.covariance for o in self.objects])
+        residuals = z[d_idx] - positions[k_idx]
+        total = covs[k_idx] + r[d_idx] + self.association_noise
+        d2 = np.einsum("ni,ni->n", residuals, np.linalg.solve(total, residuals[..., None])[..., 0])
+        return [
+            (not self.objects[k].confirmed, float(v), d, k)
+            for d, k, v in zip(d_idx.tolist(), k_idx.tolist(), d2.tolist())
+            if v <= self.gate_chi2
+        ]
+
     def _fuse(self, obj, z, r, stamp):
         p = obj.covariance
         gain = np.linalg.solve(p + r, p).T
-        ikh = np.eye(3) - gain
+        ikh = I3 - gain
         obj.position = obj.position + gain.dot(z - obj.position)
         obj.covariance = symmetrise(ikh.dot(p).dot(ikh.T) + gain.dot(r).dot(gain.T))
         obj.hits += 1

@@ -1,6 +1,10 @@
 #!/usr/bin/python3
 """`make bench`: runs every bench/bench_<name>.py, prints its figures, writes bench/results/latest.json.
 
+`run_all.py NAME...` runs only those benchmarks and merges their sections into latest.json: the other sections
+stay as they were. `runs` in the JSON says, for every section, when and on what machine (load average at its start
+and end) it was measured, since the sections of one file may come from different runs.
+
 Each module exposes run() -> {figure: value}. Benchmarks print numbers; they never pass or fail on time. Every
 micro-benchmark runs twice, quiet and with two busy processes beside it (bench/load.py), and each figure X is also
 reported as X_loaded and X_loaded_ratio; a module with LOADED = False (bench_system and bench_search, which load
@@ -49,27 +53,61 @@ def machine():
     return info
 
 
+def available():
+    """{benchmark name: file name} of bench/bench_<name>.py."""
+    return {
+        name[len("bench_") : -3]: name
+        for name in sorted(os.listdir(HERE))
+        if name.startswith("bench_") and name.endswith(".py")
+    }
+
+
+def load_previous(path):
+    """The committed results, each section given its own `runs` entry (files older than `runs` had one date and
+    machine for all sections); {} when there is none."""
+    try:
+        with open(path) as handle:
+            previous = json.load(handle)
+    except (OSError, ValueError):
+        return {}
+    runs = previous.setdefault("runs", {})
+    for key, value in previous.items():
+        if key not in ("machine", "date", "runs") and isinstance(value, dict) and key not in runs:
+            runs[key] = {"date": previous.get("date"), "machine": previous.get("machine")}
+    return previous
+
+
+def run_one(key, file_name):
+    """Figures of one benchmark module (quiet, then loaded unless LOADED = False)."""
+    spec = importlib.util.spec_from_file_location("bench_" + key, os.path.join(HERE, file_name))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    figures = module.run()
+    if getattr(module, "LOADED", True):
+        with busy(2):
+            loaded = module.run()
+        figures = with_loaded(figures, loaded)
+    return figures
+
+
 def main(argv):
-    wanted = set(argv[1:])
-    results = {"machine": machine(), "date": datetime.datetime.now().isoformat(timespec="seconds")}
+    benchmarks = available()
+    wanted = argv[1:]
+    unknown = [name for name in wanted if name not in benchmarks]
+    if unknown:
+        print("unknown benchmark(s) %s; available: %s" % (", ".join(unknown), ", ".join(benchmarks)))
+        return 2
+    path = os.path.join(HERE, "results", "latest.json")
+    results = load_previous(path)
+    results.setdefault("runs", {})
     failed = []
-    for name in sorted(os.listdir(HERE)):
-        if not (name.startswith("bench_") and name.endswith(".py")):
-            continue
-        key = name[len("bench_") : -3]
+    for key, file_name in benchmarks.items():
         if wanted and key not in wanted:
             continue
         print("== %s" % key, flush=True)
-        spec = importlib.util.spec_from_file_location("bench_" + key, os.path.join(HERE, name))
-        module = importlib.util.module_from_spec(spec)
-        start = time.time()
+        start, info = time.time(), machine()
         try:
-            spec.loader.exec_module(module)
-            figures = module.run()
-            if getattr(module, "LOADED", True):
-                with busy(2):
-                    loaded = module.run()
-                figures = with_loaded(figures, loaded)
+            figures = run_one(key, file_name)
         except Exception:
             traceback.print_exc()
             failed.append(key)
@@ -77,9 +115,12 @@ def main(argv):
         for figure, value in figures.items():
             print("   %-28s %s" % (figure, value))
         print("   (%.1f s)" % (time.time() - start), flush=True)
+        info["load_average_at_end"] = os.getloadavg()[0]
+        info["duration_s"] = round(time.time() - start, 1)
         results[key] = figures
+        results["runs"][key] = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "machine": info}
+        results["machine"], results["date"] = info, results["runs"][key]["date"]  # of the newest section
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    path = os.path.join(HERE, "results", "latest.json")
     with open(path, "w") as handle:
         json.dump(results, handle, indent=2, sort_keys=True)
     print("wrote %s" % path)

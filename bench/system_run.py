@@ -295,7 +295,7 @@ def measure(args):
     system = System(args.uavs, workdir, extra)
     system.start()
     try:
-        system.wait_for_sim_time(60.0)
+        system.wait_for_sim_time(args.timeout)  # roslaunch alone can take minutes on a loaded machine
         import rospy
         from geometry_msgs.msg import Point
         from std_srvs.srv import Trigger

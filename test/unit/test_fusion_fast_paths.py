@@ -4,7 +4,7 @@ import numpy as np
 
 from perception_formation.fusion.gating import mahalanobis_squared
 from perception_formation.fusion.kalman import ConstantVelocityKF, intersection_trace, symmetrise
-from perception_formation.fusion.object_map import ObjectMap
+from perception_formation.fusion.object_map import ObjectMap, _choose
 
 COLORS = ("red", "blue", "green")
 
@@ -97,3 +97,36 @@ def test_batched_association_gives_the_pairwise_pairs_and_maps():
         m.add_detections(detections, t)
     assert checked > 500
     assert 12 <= len(m.confirmed()) <= 20
+
+
+def reference_choose(rows, gate_chi2, first):
+    """merge_maps' object-by-object choice before the vectorised first step."""
+    taken, joined, joins, new = set(), [], [], []
+    for i, row in enumerate(rows.tolist(), first):
+        best, best_d2 = None, gate_chi2
+        for k, d2 in enumerate(row):
+            if d2 <= best_d2 and k not in taken:
+                best, best_d2 = k, d2
+        if best is None:
+            new.append(i)
+        else:
+            taken.add(best)
+            joined.append(best)
+            joins.append(i)
+    return joined, joins, new
+
+
+def test_cluster_choice_equals_the_object_by_object_rule():
+    rng = np.random.RandomState(6)
+    conflicts = 0
+    for _ in range(2000):
+        m, k = rng.randint(1, 8), rng.randint(0, 8)
+        rows = (
+            rng.choice([0.5, 1.0, 3.0, 20.0, np.inf], size=(m, k)) if rng.rand() < 0.5 else rng.exponential(6, (m, k))
+        )
+        expected = reference_choose(rows, 9.0, 5)
+        assert _choose(rows, 9.0, 5) == expected
+        conflicts += len(expected[0]) < int(
+            np.sum(np.min(np.where(rows <= 9.0, rows, np.inf), axis=1, initial=np.inf) < np.inf)
+        )
+    assert conflicts > 100  # the one-by-one path was exercised too

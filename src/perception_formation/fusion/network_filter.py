@@ -185,8 +185,8 @@ class NetworkFilter:
         taus = np.clip([t - e.stamp for e in sources], 0.0, self.max_extrapolation)
         a = np.tile(np.eye(6), (len(sources), 1, 1))
         a[:, 0, 3] = a[:, 1, 4] = a[:, 2, 5] = taus
-        states = np.einsum("nij,nj->ni", a, np.array([e.x for e in sources]))
-        covs = np.einsum("nij,njk,nlk->nil", a, np.array([e.P for e in sources]), a)
+        states = np.matmul(a, np.array([e.x for e in sources])[:, :, None])[:, :, 0]
+        covs = np.matmul(np.matmul(a, np.array([e.P for e in sources])), a.transpose(0, 2, 1))
         with np.errstate(all="ignore"):
             try:
                 x, p = _AVERAGE[self.averaging](states, covs)

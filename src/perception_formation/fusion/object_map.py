@@ -185,18 +185,7 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     for first, end in zip(starts[:-1].tolist(), starts[1:].tolist()):
         members = slice(first, end)
         rows = _distances(positions[members], covs[members], obj_colors[members], obj_colors[clusters], infos, vectors)
-        taken, joined, joins, new = set(), [], [], []
-        for i, row in enumerate(rows, first):
-            best, best_d2 = None, gate_chi2
-            for k, d2 in enumerate(row):
-                if d2 <= best_d2 and k not in taken:
-                    best, best_d2 = k, d2
-            if best is None:
-                new.append(i)
-            else:
-                taken.add(best)
-                joined.append(best)
-                joins.append(i)
+        joined, joins, new = _choose(rows, gate_chi2, first)
         if joined:  # each cluster is joined at most once per map: plain fancy-index updates are exact
             infos[joined] += obj_infos[joins]
             vectors[joined] += obj_vectors[joins]
@@ -213,17 +202,46 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     return [MapObject(k, objects[i].color, centres[k], covs[k], hits[k], True) for k, i in enumerate(clusters)]
 
 
+def _choose(rows, gate_chi2, first):
+    """The clusters the objects of one map join, in the objects' order: each the nearest cluster within the gate
+    not taken by an earlier object of its map (of equally near ones the last). Returns (clusters joined, objects
+    joining them, objects starting new clusters), objects numbered from `first`. When no two objects want the same
+    cluster, their first choices are the answer (one vectorised step); otherwise they are taken one by one."""
+    count = rows.shape[0]
+    if not rows.shape[1]:
+        return [], [], list(range(first, first + count))
+    within = np.where(rows <= gate_chi2, rows, np.inf)
+    best = rows.shape[1] - 1 - np.argmin(within[:, ::-1], axis=1)
+    found = np.isfinite(within[np.arange(count), best])
+    wanted = best[found].tolist()
+    if len(set(wanted)) == len(wanted):
+        objects = (np.flatnonzero(found) + first).tolist()
+        return wanted, objects, (np.flatnonzero(~found) + first).tolist()
+    taken, joined, joins, new = set(), [], [], []
+    for i, row in enumerate(rows.tolist(), first):
+        best_k, best_d2 = None, gate_chi2
+        for k, d2 in enumerate(row):
+            if d2 <= best_d2 and k not in taken:
+                best_k, best_d2 = k, d2
+        if best_k is None:
+            new.append(i)
+        else:
+            taken.add(best_k)
+            joined.append(best_k)
+            joins.append(i)
+    return joined, joins, new
+
+
 def _distances(positions, covs, obj_colors, cluster_colors, infos, vectors):
-    """Rows (one per object, lists of floats) of squared Mahalanobis distances to the clusters, inf across
-    colours; empty rows without clusters."""
+    """Squared Mahalanobis distances (objects x clusters), inf across colours; no columns without clusters."""
     if not len(cluster_colors):
-        return [[] for _ in obj_colors]
+        return np.zeros((len(obj_colors), 0))
     cluster_covs = np.linalg.inv(infos)
     centres = np.einsum("kij,kj->ki", cluster_covs, vectors)
     residuals = positions[:, None, :] - centres[None, :, :]
     total = cluster_covs[None, :, :, :] + covs[:, None, :, :]
     d2 = np.einsum("mki,mki->mk", residuals, np.linalg.solve(total, residuals[..., None])[..., 0])
-    return np.where(obj_colors[:, None] == cluster_colors[None, :], d2, np.inf).tolist()
+    return np.where(obj_colors[:, None] == cluster_colors[None, :], d2, np.inf)
 
 
 def most_certain(objects, limit):

@@ -4,8 +4,6 @@ The rospy counterpart of an MRS nodelet manager. Each component gets the same na
 as when it runs alone (/<uav>/<component>), so launch files and tests cannot tell the difference; a component that
 fails to initialise stops the whole manager with a message naming it. Components of one manager hand each other
 their messages in-process (nodelets.intraprocess), as C++ nodelets do; other processes still get them over TCPROS.
-The components' timers sleep until their deadline in simulated time instead of waking on every /clock message
-(nodelets.sim_time_sleep).
 """
 
 import importlib
@@ -13,7 +11,7 @@ import sys
 
 import rospy
 
-from perception_formation.nodelets import intraprocess, sim_time_sleep
+from perception_formation.nodelets import intraprocess
 from perception_formation.nodelets.base import ParamError
 
 #: component name -> (module, class)
@@ -42,7 +40,6 @@ def load_component(kind, name):
 def main():
     rospy.init_node("pf_manager")
     intraprocess.install()
-    sim_time_sleep.install()
     components_param = rospy.get_param("~components", DEFAULT_COMPONENTS)
     if isinstance(components_param, str):
         components_param = components_param.split()

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """`make bench`: runs every bench/bench_<name>.py, prints its figures, writes bench/results/latest.json.
 
-`run_all.py NAME...` runs only those benchmarks and merges their sections into latest.json: the other sections
-stay as they were. `runs` in the JSON says, for every section, when and on what machine (load average at its start
-and end) it was measured, since the sections of one file may come from different runs.
+`run_all.py NAME...` runs only those benchmarks, in that order, and merges their sections into latest.json: the
+other sections stay as they were. The file is written after every section, so a run stopped half-way keeps what it
+measured. `runs` in the JSON says, for every section, when and on what machine (load average at its start and end)
+it was measured, since the sections of one file may come from different runs.
 
 Each module exposes run() -> {figure: value}. Benchmarks print numbers; they never pass or fail on time. Every
 micro-benchmark runs twice, quiet and with two busy processes beside it (bench/load.py), and each figure X is also
@@ -77,6 +78,13 @@ def load_previous(path):
     return previous
 
 
+def write(path, results):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path + ".tmp", "w") as handle:
+        json.dump(results, handle, indent=2, sort_keys=True)
+    os.replace(path + ".tmp", path)
+
+
 def run_one(key, file_name):
     """Figures of one benchmark module (quiet, then loaded unless LOADED = False)."""
     spec = importlib.util.spec_from_file_location("bench_" + key, os.path.join(HERE, file_name))
@@ -101,9 +109,8 @@ def main(argv):
     results = load_previous(path)
     results.setdefault("runs", {})
     failed = []
-    for key, file_name in benchmarks.items():
-        if wanted and key not in wanted:
-            continue
+    for key in wanted or list(benchmarks):  # in the order asked for
+        file_name = benchmarks[key]
         print("== %s" % key, flush=True)
         start, info = time.time(), machine()
         try:
@@ -120,9 +127,7 @@ def main(argv):
         results[key] = figures
         results["runs"][key] = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "machine": info}
         results["machine"], results["date"] = info, results["runs"][key]["date"]  # of the newest section
-    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    with open(path, "w") as handle:
-        json.dump(results, handle, indent=2, sort_keys=True)
+        write(path, results)  # after every section: a run stopped later keeps what it measured
     print("wrote %s" % path)
     if failed:
         print("benchmarks that raised: %s" % ", ".join(failed))

@@ -327,7 +327,13 @@ def measure(args):
         end = sim0 + args.sim_seconds
         wait_sim(rospy, lambda: rospy.get_time() >= end, args.timeout, "the measurement window")
         wall1, sim1 = time.monotonic(), rospy.get_time()
-        cpu1 = {name: cpu_seconds(pid) for name, pid in processes.items()}
+        cpu1 = {}
+        for name, pid in list(processes.items()):
+            try:
+                cpu1[name] = cpu_seconds(pid)
+            except OSError:  # exited during the window (diagnostic_aggregator's bond breaks under heavy load)
+                print("   (%s exited during the measurement; left out)" % name, file=sys.stderr)
+                del processes[name]
         det1, ref1 = dict(counters.detections), dict(counters.references)
         counters.tracing = False
         outputs = stop_profilers(profilers)
@@ -352,6 +358,8 @@ def measure(args):
         if outputs:
             result["stages"] = {}
             for name, path in outputs.items():
+                if name not in cpu1:
+                    continue
                 cpu = sum(cpu1[name]) - sum(cpu0[name])
                 shares = aggregate_raw(path)
                 result["stages"][name] = {stage: share * cpu / sim for stage, share in shares.items()}

@@ -13,12 +13,13 @@ the map holds at most `max_objects` tracks (new tracks beyond it are not started
 
 import numpy as np
 
-from perception_formation.fusion.gating import mahalanobis_squared
 from perception_formation.fusion.kalman import symmetrise
 
 #: default caps on the work per frame and per merge (a real world holds tens of objects)
 MAX_DETECTIONS = 256
 MAX_OBJECTS = 64
+I3 = np.eye(3)
+I3.flags.writeable = False
 
 
 class MapObject:
@@ -92,19 +93,15 @@ class ObjectMap:
         """Associate and fuse one frame of detections: iterable of (colour, position (3,), covariance 3x3)."""
         dt = 0.0 if self._stamp is None else max(stamp - self._stamp, 0.0)
         self._stamp = stamp if self._stamp is None else max(self._stamp, stamp)
-        for o in self.objects:
-            o.covariance = o.covariance + self.process_noise * dt * np.eye(3)
+        if self.process_noise * dt > 0.0:
+            drift = self.process_noise * dt * I3
+            for o in self.objects:
+                o.covariance = o.covariance + drift
         detections = [
             (c, np.asarray(z, dtype=float).reshape(3), np.asarray(r, dtype=float).reshape(3, 3))
             for c, z, r in list(detections)[: self.max_detections]
         ]
-        pairs = []
-        for d, (color, z, r) in enumerate(detections):
-            for k, o in enumerate(self.objects):
-                if o.color == color:
-                    d2 = mahalanobis_squared(z - o.position, o.covariance + r + self.association_noise)
-                    if d2 <= self.gate_chi2:
-                        pairs.append((not o.confirmed, d2, d, k))
+        pairs = self._gated_pairs(detections)
         used_d, used_k = set(), set()
         for _, _, d, k in sorted(pairs):  # confirmed objects first, so a stray new track cannot steal detections
             if d in used_d or k in used_k:
@@ -119,10 +116,32 @@ class ObjectMap:
                 self._next_id += 1
         self.objects = [o for o in self.objects if o.confirmed or stamp - o.last_seen <= self.tentative_timeout]
 
+    def _gated_pairs(self, detections):
+        """(unconfirmed, d2, detection, object) for every detection within the gate of an object of its colour;
+        all squared Mahalanobis distances of the frame in one batched solve (SensFuse associates every frame)."""
+        if not detections or not self.objects:
+            return []
+        same = np.array([[o.color == c for o in self.objects] for c, _, _ in detections])
+        if not same.any():
+            return []
+        d_idx, k_idx = np.nonzero(same)
+        z = np.array([z for _, z, _ in detections])
+        r = np.array([r for _, _, r in detections])
+        positions = np.array([o.position for o in self.objects])
+        covs = np.array([o.covariance for o in self.objects])
+        residuals = z[d_idx] - positions[k_idx]
+        total = covs[k_idx] + r[d_idx] + self.association_noise
+        d2 = np.einsum("ni,ni->n", residuals, np.linalg.solve(total, residuals[..., None])[..., 0])
+        return [
+            (not self.objects[k].confirmed, float(v), d, k)
+            for d, k, v in zip(d_idx.tolist(), k_idx.tolist(), d2.tolist())
+            if v <= self.gate_chi2
+        ]
+
     def _fuse(self, obj, z, r, stamp):
         p = obj.covariance
         gain = np.linalg.solve(p + r, p).T
-        ikh = np.eye(3) - gain
+        ikh = I3 - gain
         obj.position = obj.position + gain.dot(z - obj.position)
         obj.covariance = symmetrise(ikh.dot(p).dot(ikh.T) + gain.dot(r).dot(gain.T))
         obj.hits += 1
@@ -166,18 +185,7 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     for first, end in zip(starts[:-1].tolist(), starts[1:].tolist()):
         members = slice(first, end)
         rows = _distances(positions[members], covs[members], obj_colors[members], obj_colors[clusters], infos, vectors)
-        taken, joined, joins, new = set(), [], [], []
-        for i, row in enumerate(rows, first):
-            best, best_d2 = None, gate_chi2
-            for k, d2 in enumerate(row):
-                if d2 <= best_d2 and k not in taken:
-                    best, best_d2 = k, d2
-            if best is None:
-                new.append(i)
-            else:
-                taken.add(best)
-                joined.append(best)
-                joins.append(i)
+        joined, joins, new = _choose(rows, gate_chi2, first)
         if joined:  # each cluster is joined at most once per map: plain fancy-index updates are exact
             infos[joined] += obj_infos[joins]
             vectors[joined] += obj_vectors[joins]
@@ -194,17 +202,46 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     return [MapObject(k, objects[i].color, centres[k], covs[k], hits[k], True) for k, i in enumerate(clusters)]
 
 
+def _choose(rows, gate_chi2, first):
+    """The clusters the objects of one map join, in the objects' order: each the nearest cluster within the gate
+    not taken by an earlier object of its map (of equally near ones the last). Returns (clusters joined, objects
+    joining them, objects starting new clusters), objects numbered from `first`. When no two objects want the same
+    cluster, their first choices are the answer (one vectorised step); otherwise they are taken one by one."""
+    count = rows.shape[0]
+    if not rows.shape[1]:
+        return [], [], list(range(first, first + count))
+    within = np.where(rows <= gate_chi2, rows, np.inf)
+    best = rows.shape[1] - 1 - np.argmin(within[:, ::-1], axis=1)
+    found = np.isfinite(within[np.arange(count), best])
+    wanted = best[found].tolist()
+    if len(set(wanted)) == len(wanted):
+        objects = (np.flatnonzero(found) + first).tolist()
+        return wanted, objects, (np.flatnonzero(~found) + first).tolist()
+    taken, joined, joins, new = set(), [], [], []
+    for i, row in enumerate(rows.tolist(), first):
+        best_k, best_d2 = None, gate_chi2
+        for k, d2 in enumerate(row):
+            if d2 <= best_d2 and k not in taken:
+                best_k, best_d2 = k, d2
+        if best_k is None:
+            new.append(i)
+        else:
+            taken.add(best_k)
+            joined.append(best_k)
+            joins.append(i)
+    return joined, joins, new
+
+
 def _distances(positions, covs, obj_colors, cluster_colors, infos, vectors):
-    """Rows (one per object, lists of floats) of squared Mahalanobis distances to the clusters, inf across
-    colours; empty rows without clusters."""
+    """Squared Mahalanobis distances (objects x clusters), inf across colours; no columns without clusters."""
     if not len(cluster_colors):
-        return [[] for _ in obj_colors]
+        return np.zeros((len(obj_colors), 0))
     cluster_covs = np.linalg.inv(infos)
     centres = np.einsum("kij,kj->ki", cluster_covs, vectors)
     residuals = positions[:, None, :] - centres[None, :, :]
     total = cluster_covs[None, :, :, :] + covs[:, None, :, :]
     d2 = np.einsum("mki,mki->mk", residuals, np.linalg.solve(total, residuals[..., None])[..., 0])
-    return np.where(obj_colors[:, None] == cluster_colors[None, :], d2, np.inf).tolist()
+    return np.where(obj_colors[:, None] == cluster_colors[None, :], d2, np.inf)
 
 
 def most_certain(objects, limit):

@@ -12,8 +12,10 @@ sens_fuse:
       enabled: true             # frame by the offset of the objects both have seen (fusion/map_alignment.py,
       inlier_radius: 0.7        # [m] docs/fusion.md "Localisation offsets")
       min_shared: 2             # objects both drones must have before an offset is trusted
-      max_offset: 6.0           # [m] largest offset between two drones' frames
-      max_step: 0.5             # [m] largest change of an offset per neighbour message
+      max_offset: 10.5          # [m] largest offset between two drones' frames: map_alignment.offset_bound(2 m),
+                                # exceeded with 0.1 % probability when each drone's GPS is off by sigma = 2 m per axis
+      max_step: 0.5             # [m] largest move of a neighbour's object per message
+      max_rotation: 0.1         # [rad] largest heading difference between two drones' frames (compass: a few degrees)
 motion_optimizer:
   safety_area:
     polygon: [[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]]

@@ -41,9 +41,9 @@ def test_too_few_shared_objects_or_too_far_give_nothing():
 def test_the_kept_offset_moves_by_bounded_steps_and_stays_without_evidence():
     align = MapAlignment(max_step=0.5)
     neighbour = _shifted(OBJECTS, [-2.0, 0.0])
-    steps = [align.update("uav2", OBJECTS, neighbour)[0] for _ in range(5)]
+    steps = [align.update("uav2", OBJECTS, neighbour).t[0] for _ in range(5)]
     assert steps == pytest.approx([0.5, 1.0, 1.5, 2.0, 2.0])
-    assert align.update("uav2", OBJECTS, neighbour[:1])[0] == pytest.approx(2.0)  # one shared object: kept
+    assert align.update("uav2", OBJECTS, neighbour[:1]).t[0] == pytest.approx(2.0)  # one shared object: kept
     assert align.shared["uav2"] == 1
     assert np.array_equal(align.offset("uav3"), [0.0, 0.0])
     align.clear()

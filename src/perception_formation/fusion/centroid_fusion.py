@@ -6,8 +6,8 @@ Two modes decide what the centroid is made of:
   subsets of the objects.
 - OBJECT_MAP: every object is tracked in an own map; the maps shared by the drones are merged, and the centroid of
   the merged map is the measurement of the network filter, whose estimate is the goal. With `alignment` on, each
-  neighbour's map and shared estimate are first shifted into the own frame by the offset fusion.map_alignment
-  finds from the objects both drones have (GPS offsets between drones).
+  neighbour's map and shared estimate are first moved into the own frame by the transform fusion.map_alignment
+  finds from the objects both drones have (GPS offsets between drones, heading differences).
 """
 
 import collections
@@ -71,6 +71,23 @@ DEFAULTS = dict(
 )
 
 
+def _rotation3(transform):
+    """The 3x3 rotation of a horizontal map_alignment.Transform."""
+    R = np.eye(3)
+    R[:2, :2] = transform.rotation
+    return R
+
+
+def _moved_state(transform, x, P):
+    """A shared estimate's state (position, velocity) and 6x6 covariance in the own frame."""
+    R = _rotation3(transform)
+    x = np.r_[R @ x[:3], R @ x[3:6]]
+    x[:2] += transform.t
+    T = np.kron(np.eye(2), R)
+    P = T @ P @ T.T
+    return x, 0.5 * (P + P.T)
+
+
 class FusionConfig:
     """All tunables of the pipeline, as attributes: DEFAULTS overridden by the keyword arguments."""
 
@@ -131,7 +148,11 @@ class CentroidFusion:
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.alignment = (
             MapAlignment(
-                config.align_inlier_radius, config.align_min_shared, config.align_max_offset, config.align_max_step
+                config.align_inlier_radius,
+                config.align_min_shared,
+                config.align_max_offset,
+                config.align_max_step,
+                config.align_max_rotation,
             )
             if config.alignment and config.mode == OBJECT_MAP
             else None
@@ -175,16 +196,16 @@ class CentroidFusion:
     # -- inputs ----------------------------------------------------------------------------------------------------
     def add_neighbour(self, estimate, objects=()):
         """A neighbour's shared estimate (SharedEstimate) and its own map's objects; None or why refused. With
-        alignment, its estimate enters the filter shifted into the own frame."""
+        alignment, its estimate enters the filter moved into the own frame."""
         confirmed = [o for o in objects if o.confirmed]
         if self.alignment is not None:
             own = [(o.color, o.position) for o in self.map.confirmed()]
-            offset = self.alignment.update(estimate.name, own, [(o.color, o.position) for o in confirmed])
-            x = estimate.x.copy()
-            x[:2] += offset
-            estimate = SharedEstimate(
-                estimate.name, estimate.stamp, x, estimate.P, estimate.valid, estimate.spread, estimate.num_objects
-            )
+            transform = self.alignment.update(estimate.name, own, [(o.color, o.position) for o in confirmed])
+            if not transform.is_identity():
+                x, P = _moved_state(transform, estimate.x, estimate.P)
+                estimate = SharedEstimate(
+                    estimate.name, estimate.stamp, x, P, estimate.valid, estimate.spread, estimate.num_objects
+                )
         problem = self.filter.set_neighbour(estimate)
         if problem is None:
             self.neighbour_objects[estimate.name] = (estimate.stamp, confirmed)
@@ -241,13 +262,22 @@ class CentroidFusion:
         return merge_maps(maps, self.config.gate_chi2, self.config.localisation_noise)
 
     def _aligned(self, name, objects):
-        """The neighbour's objects in the own frame (as they are without alignment or offset)."""
-        offset = self.alignment.offset(name) if self.alignment is not None else None
-        if offset is None or not offset.any():
+        """The neighbour's objects in the own frame (as they are without alignment or transform)."""
+        transform = self.alignment.transform(name) if self.alignment is not None else None
+        if transform is None or transform.is_identity():
             return objects
-        shift = np.r_[offset, 0.0]
+        R = _rotation3(transform)
         return [
-            MapObject(o.id, o.color, o.position + shift, o.covariance, o.hits, o.confirmed, o.first_seen, o.last_seen)
+            MapObject(
+                o.id,
+                o.color,
+                np.r_[transform.apply(o.position[:2]), o.position[2]],
+                R @ o.covariance @ R.T,
+                o.hits,
+                o.confirmed,
+                o.first_seen,
+                o.last_seen,
+            )
             for o in objects
         ]
 

@@ -12,6 +12,8 @@ stamps lead the local clock by more than `input/clock_ahead` (its clock runs ahe
 Callbacks and the timer are guarded (nodelets.base.guarded).
 """
 
+import math
+
 import numpy as np
 import rospy
 from std_msgs.msg import String
@@ -67,6 +69,12 @@ PARAMS = (
     _Tunable("object_map/alignment/min_shared", "align_min_shared", int, at_least(1, "objects")),
     _Tunable("object_map/alignment/max_offset", "align_max_offset", float, positive("[m]")),
     _Tunable("object_map/alignment/max_step", "align_max_step", float, positive("[m] per update")),
+    _Tunable(
+        "object_map/alignment/max_rotation",
+        "align_max_rotation",
+        float,
+        Rule(lambda v, _: 0.0 <= v <= math.pi / 4, "in [0, pi/4] rad"),
+    ),
     _Tunable("max_object_height", "max_object_height", float, positive("[m] above the world origin")),
     _Tunable("formation/min_radius", "min_radius", float, positive("[m]")),
     _Tunable("formation/radius_scale", "radius_scale", float, nonnegative()),

@@ -13,8 +13,8 @@ brings the most neighbour objects within `inlier_radius` of an own object of the
 squared residual), if at least `min_shared` do and no distinct proposal (one pairing some object differently, or
 sharing no object with it) brings as many: on a symmetric layout (one colour in a grid, a neighbour seeing part of
 it) several shifts fit equally, and then nothing is estimated rather than a guess. The transform is then
-fitted to the winner's pairs by least squares, its rotation shrunk towards 0 by the prior |theta| <= max_rotation
-(three sigma), so two close objects cannot turn a whole map. One mis-coloured or unseen object cannot pull it.
+fitted to the winner's pairs by least squares, its rotation shrunk towards 0 by a prior of which max_rotation is two
+sigma, so two close objects cannot turn a whole map. One mis-coloured or unseen object cannot pull it.
 Each accepted estimate moves the kept transform so that no neighbour object moves by more than `max_step`, so a
 wrong match cannot throw a map far at once. No ROS here.
 
@@ -89,15 +89,16 @@ def _angles(b, inlier_radius, max_rotation):
 
 
 def _fit(a, b, inlier_radius, max_rotation):
-    """Least-squares rigid transform a ~ R b + t of paired points, theta shrunk by its prior N(0, (max_rotation/3)^2)
-    against the points' noise (inlier_radius / 2 per axis) and bounded by max_rotation."""
+    """Least-squares rigid transform a ~ R b + t of paired points; theta is the most probable one under the prior
+    N(0, (max_rotation / 2)^2) and pair residuals of inlier_radius / 3 per axis (the inlier radius as a three-sigma
+    gate), bounded by max_rotation."""
     ca, cb = a.mean(axis=0), b.mean(axis=0)
     theta = 0.0
     if max_rotation > 0.0:
         da, db = a - ca, b - cb
         cross = float(np.sum(db[:, 0] * da[:, 1] - db[:, 1] * da[:, 0]))
         dot = float(np.sum(db * da))
-        ridge = (0.5 * inlier_radius / (max_rotation / 3.0)) ** 2
+        ridge = ((inlier_radius / 3.0) / (max_rotation / 2.0)) ** 2
         theta = float(np.clip(math.atan2(cross, dot + ridge), -max_rotation, max_rotation))
     return Transform(theta, ca - _rotation(theta) @ cb)
 
@@ -193,11 +194,20 @@ class MapAlignment:
             own, neighbour, self.inlier_radius, self.min_shared, self.max_offset, self.max_rotation
         )
         if estimate is not None:
-            kept = self.transform(name)
-            b = np.array([p[:2] for _, p in neighbour], dtype=float)
-            moves = float(np.max(np.linalg.norm(estimate.apply(b) - kept.apply(b), axis=1)))
-            share = min(1.0, self.max_step / moves) if moves > 0.0 else 1.0
-            self.transforms[name] = Transform(
+            self.transforms[name] = self._step(self.transform(name), estimate, neighbour)
+        return self.transform(name)
+
+    def _step(self, kept, estimate, neighbour):
+        """The transform a share of the way from `kept` to `estimate` that moves no neighbour object by more than
+        max_step (the move is nearly linear in the share; a few rescalings bring it under)."""
+        b = np.array([p[:2] for _, p in neighbour], dtype=float)
+        share, step = 1.0, estimate
+        for margin in (1.0, 0.999, 0.999, 0.999):  # exact for a translation; a rotation's curve needs a margin
+            moves = float(np.max(np.linalg.norm(step.apply(b) - kept.apply(b), axis=1)))
+            if moves <= self.max_step:
+                return step
+            share *= margin * self.max_step / moves
+            step = Transform(
                 kept.theta + share * (estimate.theta - kept.theta), kept.t + share * (estimate.t - kept.t)
             )
-        return self.transform(name)
+        return step if moves <= self.max_step else kept

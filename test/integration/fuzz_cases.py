@@ -1,10 +1,12 @@
 """The malformed messages of fuzz_test.py: a well-behaved forged uav3, and a catalogue of malformed cases of the
-real message types for every input topic of a drone (issue 18; the control manager's in fuzz_cases_mrs)."""
+real message types for every input topic of a drone (issue 18; the control manager's in fuzz_cases_mrs, the
+coverage maps' in fuzz_cases_coverage)."""
 
 import math
 
 import numpy as np
 import rospy
+from fuzz_cases_coverage import coverage_cases
 from fuzz_cases_mrs import control_manager_cases
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
@@ -417,4 +419,4 @@ class Forger:
         add("goal frame uavX/map", goal_with(lambda m: setattr(m.header, "frame_id", "uav1/map")))
         for label, stamp in stamps.items():
             add("goal stamp %s" % label, goal_with(lambda m, s=stamp: setattr(m.header, "stamp", s(m.header.stamp))))
-        return cases + control_manager_cases()
+        return cases + control_manager_cases() + coverage_cases()

@@ -122,9 +122,7 @@ def _turned(objects, theta, shift, noise=0.0, seed=0):
     rng = np.random.default_rng(seed)
     c, s = np.cos(theta), np.sin(theta)
     R = np.array([[c, -s], [s, c]])
-    return [
-        (colour, np.r_[R @ np.array(p[:2]) + shift, p[2]] + rng.normal(0.0, noise, 3)) for colour, p in objects
-    ]
+    return [(colour, np.r_[R @ np.array(p[:2]) + shift, p[2]] + rng.normal(0.0, noise, 3)) for colour, p in objects]
 
 
 @pytest.mark.parametrize("degrees", [-4.0, -2.0, 2.0, 4.0])

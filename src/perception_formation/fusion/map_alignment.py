@@ -159,8 +159,9 @@ def estimate_offset(own, neighbour, inlier_radius, min_shared, max_offset):
 class MapAlignment:
     """The kept transform of every neighbour's map (the identity until one is estimated), moved by bounded steps."""
 
-    def __init__(self, inlier_radius=0.7, min_shared=2, max_offset=DEFAULTS["align_max_offset"], max_step=0.5,
-                 max_rotation=0.0):  # fmt: skip
+    def __init__(
+        self, inlier_radius=0.7, min_shared=2, max_offset=DEFAULTS["align_max_offset"], max_step=0.5, max_rotation=0.0
+    ):
         if not (inlier_radius > 0 and max_offset > 0 and max_step > 0):
             raise ValueError("alignment radius, max_offset and max_step must be > 0")
         if int(min_shared) != min_shared or min_shared < 1:
@@ -207,7 +208,5 @@ class MapAlignment:
             if moves <= self.max_step:
                 return step
             share *= margin * self.max_step / moves
-            step = Transform(
-                kept.theta + share * (estimate.theta - kept.theta), kept.t + share * (estimate.t - kept.t)
-            )
+            step = Transform(kept.theta + share * (estimate.theta - kept.theta), kept.t + share * (estimate.t - kept.t))
         return step if moves <= self.max_step else kept

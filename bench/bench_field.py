@@ -11,7 +11,9 @@ are in its own estimated frame. Estimates and maps are exchanged at 5 Hz. Over t
 - disagreement: the largest distance between two drones' goals, each less its own bias [m].
 Formation error needs flight; it is not measured here (see docs/fusion.md).
 
-`make bench` (run()) reports sigma = 1 m on the default world with the field configuration (alignment on).
+`make bench` (run()) reports sigma = 1 m on the default world with the field configuration (config/uav.yaml's
+alignment keys), also with heading offsets of sigma HEADING: a drone maps what it sees with its estimated position
+plus the camera's vector turned by its heading offset (sim.localisation.observed_position).
 `bench/bench_field.py --sweep` prints the whole table of docs/fusion.md (both worlds, sigma 0..3 m, 3 seeds,
 alignment off and on).
 """
@@ -23,6 +25,7 @@ import perception_formation.blas_threads  # noqa: F401  (before numpy: one BLAS 
 
 # isort: split
 import numpy as np
+import yaml
 
 from perception_formation.fusion.centroid_fusion import CentroidFusion, FusionConfig
 from perception_formation.fusion.evaluation import detection_covariance
@@ -42,6 +45,16 @@ EXCHANGE_DT = 0.2
 DURATION = 45.0
 MEASURE_FROM = 37.0
 DRIFT = 0.01
+#: [rad] heading offset sigma of the heading runs (a compass a few degrees off)
+HEADING = 0.05
+
+
+def field_alignment(enabled=True):
+    """The FusionConfig alignment fields of the field configuration (config/uav.yaml), switched on or off."""
+    with open(os.path.join(ROOT, "config", "uav.yaml")) as handle:
+        keys = yaml.safe_load(handle)["sens_fuse"]["object_map"]["alignment"]
+    fields = {"align_" + k: v for k, v in keys.items() if k != "enabled"}
+    return dict(fields, alignment=enabled)
 
 
 def _world(name):
@@ -56,16 +69,17 @@ def _position(k, t, centre, max_radius):
     return np.array([centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), ALTITUDE])
 
 
-def run_one(world, sigma, seed, alignment):
-    """{centroid_err, duplicates, disagreement} of one world, offset sigma, seed, alignment on or off."""
+def run_one(world, sigma, seed, alignment, heading=0.0):
+    """{centroid_err, duplicates, disagreement} of one world, offset sigma, seed, alignment on or off (the field
+    configuration's), heading offset sigma [rad]."""
     objects = _world(world)
     truth = np.mean([p for _, p in objects], axis=0)
     centre = truth[:2]
     max_radius = max(float(np.linalg.norm(p[:2] - centre)) for _, p in objects) + 1.0
     names = ["uav%d" % (k + 1) for k in range(DRONES)]
-    cfg = FusionConfig(alignment=alignment)
+    cfg = FusionConfig(**field_alignment(alignment))
     fusions = [CentroidFusion(n, names, cfg) for n in names]
-    errors = [Localisation(sigma, DRIFT).for_drone(seed, k) for k in range(DRONES)]
+    errors = [Localisation(sigma, DRIFT, heading).for_drone(seed, k) for k in range(DRONES)]
     rng = np.random.default_rng(seed)
     seen = set()
     err, dup, spread = [], [], []
@@ -81,7 +95,7 @@ def run_one(world, sigma, seed, alignment):
                 if np.hypot(*(o[:2] - p[:2])) <= FOOTPRINT:
                     seen.add(i)
                     cov = detection_covariance(float(np.linalg.norm(o - p)))
-                    z = errors[k].estimated_position(o + rng.normal(0.0, np.sqrt(np.diag(cov))))
+                    z = errors[k].observed_position(o + rng.normal(0.0, np.sqrt(np.diag(cov))), p)
                     detections.append((color, z, cov))
             f.add_detections(detections, t)
         if step % per_exchange:
@@ -117,8 +131,8 @@ def run_one(world, sigma, seed, alignment):
     }
 
 
-def mean_over_seeds(world, sigma, alignment, seeds=SEEDS):
-    runs = [run_one(world, sigma, seed, alignment) for seed in seeds]
+def mean_over_seeds(world, sigma, alignment, seeds=SEEDS, heading=0.0):
+    runs = [run_one(world, sigma, seed, alignment, heading) for seed in seeds]
     return {key: float(np.mean([r[key] for r in runs])) for key in runs[0]}
 
 
@@ -126,12 +140,15 @@ def run():
     """`make bench`: sigma = 1 m on the default world, 3 seeds, the field configuration (alignment on)."""
     on = mean_over_seeds(WORLDS[0], 1.0, True)
     off = mean_over_seeds(WORLDS[0], 1.0, False)
+    turned = mean_over_seeds(WORLDS[0], 1.0, True, heading=HEADING)
     return {
         "centroid_err_m_sigma1": round(on["centroid_err"], 3),
         "duplicates_sigma1": round(on["duplicates"], 2),
         "disagreement_m_sigma1": round(on["disagreement"], 3),
         "centroid_err_m_sigma1_unaligned": round(off["centroid_err"], 3),
         "duplicates_sigma1_unaligned": round(off["duplicates"], 2),
+        "centroid_err_m_sigma1_heading": round(turned["centroid_err"], 3),
+        "duplicates_sigma1_heading": round(turned["duplicates"], 2),
     }
 
 

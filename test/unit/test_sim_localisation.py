@@ -89,3 +89,18 @@ def test_collisions_are_judged_on_the_true_positions():
     for _ in range(int(20.0 / sim.dt)):
         started += sim.step()
     assert started and started[0][:2] == ("uav1", "uav2")
+
+
+def test_a_seen_point_is_mapped_with_the_bias_and_the_turned_view():
+    error = LocalisationError(offset_sigma=1.0, heading_sigma=0.1, rng=np.random.default_rng(5))
+    drone, point = np.array([3.0, -2.0, 5.0]), np.array([5.0, 1.0, 0.0])
+    estimated_rotation = np.eye(3)  # the estimator's heading 0; the true one is -heading_offset
+    true_rotation = error.true_rotation(estimated_rotation)
+    # the camera measures the point in the body frame (true pose); the estimator puts it with its own pose
+    expected = error.estimated_position(drone) + estimated_rotation @ true_rotation.T @ (point - drone)
+    assert error.observed_position(point, drone) == pytest.approx(expected, abs=1e-12)
+    # straight below the drone only the bias; 3.6 m aside about heading_offset * 3.6 m more
+    below = drone - [0.0, 0.0, 5.0]
+    assert error.observed_position(below, drone) == pytest.approx(error.estimated_position(below), abs=1e-12)
+    extra = np.linalg.norm(error.observed_position(point, drone) - error.estimated_position(point))
+    assert extra == pytest.approx(abs(error.heading_offset) * np.hypot(2.0, 3.0), rel=0.01)

@@ -64,5 +64,12 @@ class LocalisationError:
         p[:2] -= self.bias
         return p
 
+    def observed_position(self, true_point, true_drone_position):
+        """Where a drone truly at `true_drone_position` maps a point truly at `true_point` (its camera's relative
+        vector, turned by the heading offset, added to its estimated position): the bias plus the heading error
+        times the horizontal distance, which changes with the view."""
+        point, drone = np.asarray(true_point, dtype=float), np.asarray(true_drone_position, dtype=float)
+        return self.estimated_position(drone) + _rz(self.heading_offset) @ (point - drone)
+
     def true_rotation(self, estimated_rotation):
         return self._heading_rotation @ np.asarray(estimated_rotation, dtype=float)

@@ -15,7 +15,8 @@ sens_fuse:
       max_offset: 10.5          # [m] largest offset between two drones' frames: map_alignment.offset_bound(2 m),
                                 # exceeded with 0.1 % probability when each drone's GPS is off by sigma = 2 m per axis
       max_step: 0.5             # [m] largest move of a neighbour's object per message
-      max_rotation: 0.1         # [rad] largest heading difference between two drones' frames (compass: a few degrees)
+      max_rotation: 0.0         # [rad] largest rotation between two drones' frames: 0 for GPS (ENU) frames; a few
+                                # degrees (0.1) for frames started with different headings (docs/fusion.md)
 motion_optimizer:
   safety_area:
     polygon: [[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]]

@@ -14,8 +14,8 @@ Formation error needs flight; it is not measured here (see docs/fusion.md).
 `make bench` (run()) reports sigma = 1 m on the default world with the field configuration (config/uav.yaml's
 alignment keys), also with heading offsets of sigma HEADING: a drone maps what it sees with its estimated position
 plus the camera's vector turned by its heading offset (sim.localisation.observed_position).
-`bench/bench_field.py --sweep` prints the whole table of docs/fusion.md (both worlds, sigma 0..3 m, 3 seeds,
-alignment off and on).
+`bench/bench_field.py --sweep [FIGURE]` prints the whole table of docs/fusion.md (both worlds, sigma 0..3 m, 3 seeds,
+alignment off and on) and draws its figure (default docs/figures/fusion_offsets_sweep.png).
 """
 
 import os
@@ -47,6 +47,8 @@ MEASURE_FROM = 37.0
 DRIFT = 0.01
 #: [rad] heading offset sigma of the heading runs (a compass a few degrees off)
 HEADING = 0.05
+#: the figures are errors of a seeded, ROS-free run, the same under load: run once (bench/run_all.py)
+LOADED = False
 
 
 def field_alignment(enabled=True):
@@ -153,34 +155,53 @@ def run():
 
 
 def sweep():
-    """The markdown table of docs/fusion.md."""
-    lines = [
-        "| world | sigma [m] | centroid error [m] off / on | duplicates off / on | disagreement [m] off / on |",
-        "|---|---|---|---|---|",
-    ]
+    """The markdown table of docs/fusion.md, printed row by row; {(world, sigma, alignment): figures}."""
+    print("| world | sigma [m] | centroid error [m] off / on | duplicates off / on | disagreement [m] off / on |")
+    print("|---|---|---|---|---|")
+    results = {}
     for world in WORLDS:
         for sigma in SIGMAS:
             off, on = mean_over_seeds(world, sigma, False), mean_over_seeds(world, sigma, True)
-            lines.append(
-                "| %s | %.1f | %.3f / %.3f | %.2f / %.2f | %.3f / %.3f |"
-                % (
-                    world,
-                    sigma,
-                    off["centroid_err"],
-                    on["centroid_err"],
-                    off["duplicates"],
-                    on["duplicates"],
-                    off["disagreement"],
-                    on["disagreement"],
-                )
-            )
-            print(lines[-1], flush=True)
-    return "\n".join(lines)
+            results[(world, sigma, False)], results[(world, sigma, True)] = off, on
+            row = (world, sigma, off["centroid_err"], on["centroid_err"], off["duplicates"], on["duplicates"])
+            row += (off["disagreement"], on["disagreement"])
+            print("| %s | %.1f | %.3f / %.3f | %.2f / %.2f | %.3f / %.3f |" % row, flush=True)
+    return results
+
+
+def plot_sweep(results, path):
+    """docs/fusion.md's figure: centroid error and duplicates against sigma, per world, alignment off and on."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_err, ax_dup) = plt.subplots(1, 2, figsize=(10, 4))
+    for world, colour in zip(WORLDS, ("tab:green", "tab:blue")):
+        for alignment, style in ((False, "--"), (True, "-")):
+            label = "%s, alignment %s" % (world, "on" if alignment else "off")
+            rows = [results[(world, sigma, alignment)] for sigma in SIGMAS]
+            ax_err.plot(SIGMAS, [r["centroid_err"] for r in rows], style, color=colour, marker="o", label=label)
+            ax_dup.plot(SIGMAS, [r["duplicates"] for r in rows], style, color=colour, marker="o", label=label)
+    ax_err.axhline(0.3, color="grey", linewidth=0.8)
+    ax_err.axhline(0.5, color="grey", linewidth=0.8, linestyle=":")
+    ax_err.set_ylabel("centroid error against truth [m]")
+    ax_dup.set_ylabel("duplicate objects (mean)")
+    for ax in (ax_err, ax_dup):
+        ax.set_xlabel("localisation offset sigma per axis [m]")
+        ax.grid(True, alpha=0.3)
+    ax_dup.legend(fontsize=7)
+    fig.suptitle("GPS offsets between 3 drones (bench/bench_field.py --sweep, seeds %s)" % ", ".join(map(str, SEEDS)))
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    print("figure: %s" % path)
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--sweep"]:
-        sweep()
+    if sys.argv[1:2] == ["--sweep"]:
+        figure = sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "docs", "figures", "fusion_offsets_sweep.png")
+        plot_sweep(sweep(), figure)
     else:
         for figure, value in run().items():
             print("%-34s %s" % (figure, value))

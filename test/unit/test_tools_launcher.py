@@ -88,3 +88,29 @@ def test_a_child_of_a_killed_parent_gets_sigint_and_ends():
     while _alive(child) and time.time() < deadline:
         time.sleep(0.05)
     assert not _alive(child)
+
+
+def test_a_child_started_with_sigint_ignored_still_ends_with_its_parent():
+    # A CI job started in the background inherits SIGINT ignored; the mission's processes must not.
+    parent = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import signal, subprocess, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+            "from perception_formation.tools.launcher import own_group_ending_with_parent; "
+            "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'], "
+            "preexec_fn=own_group_ending_with_parent); "
+            "print(c.pid, flush=True); time.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        preexec_fn=os.setsid,
+    )
+    child = int(parent.stdout.readline())
+    assert _alive(child)
+    parent.kill()
+    parent.wait()
+    parent.stdout.close()
+    deadline = time.time() + 5.0
+    while _alive(child) and time.time() < deadline:
+        time.sleep(0.05)
+    assert not _alive(child)

@@ -39,9 +39,12 @@ _PRCTL = _libc_prctl()
 
 
 def own_group_ending_with_parent():
-    """preexec_fn for Popen: a new process group (session), and SIGINT when the thread that started it ends, the
-    parent's death by SIGKILL included (Linux; elsewhere only the group). Start it from the main thread."""
+    """preexec_fn for Popen: a new process group (session), SIGINT back to its default action, and SIGINT when the
+    thread that started it ends, the parent's death by SIGKILL included (Linux; elsewhere only the group). Start it
+    from the main thread. A shell starts background jobs with SIGINT ignored, and Python keeps an ignored SIGINT:
+    started from a CI job, the process would otherwise ignore both this signal and stop_process_group's."""
     os.setsid()
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     if _PRCTL is not None:
         _PRCTL(_PR_SET_PDEATHSIG, signal.SIGINT)
 

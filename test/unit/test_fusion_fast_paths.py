@@ -3,8 +3,8 @@
 import numpy as np
 
 from perception_formation.fusion.gating import mahalanobis_squared
-from perception_formation.fusion.kalman import ConstantVelocityKF, intersection_trace, symmetrise
-from perception_formation.fusion.object_map import ObjectMap, _choose
+from perception_formation.fusion.kalman import ConstantVelocityKF, golden_section_minimum, intersection_trace
+from perception_formation.fusion.object_map import ObjectMap, choose_clusters, choose_one_by_one
 
 COLORS = ("red", "blue", "green")
 
@@ -24,31 +24,20 @@ def test_intersection_trace_equals_the_trace_of_the_inverse():
             assert abs(trace(w) - direct) <= 1e-9 * direct
 
 
-def reference_update_intersection(kf, z, r, iterations=40):
-    """The golden-section search with one 3x3 inverse per step, as it was before intersection_trace."""
+def per_step_inverse_weight(kf, r, iterations=40):
+    """The weight as it was chosen before intersection_trace: one 3x3 inverse per golden-section step."""
     prior_info, measurement_info = np.linalg.inv(kf.P[:3, :3]), np.linalg.inv(r)
 
     def trace(w):
         return float(np.trace(np.linalg.inv(w * prior_info + (1.0 - w) * measurement_info)))
 
-    lo, hi = 1e-3, 1.0 - 1e-3
-    ratio = (np.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-    fa, fb = trace(a), trace(b)
-    for _ in range(iterations):
-        if fa <= fb:
-            hi, b, fb = b, a, fa
-            a = hi - ratio * (hi - lo)
-            fa = trace(a)
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + ratio * (hi - lo)
-            fb = trace(b)
-    w = 0.5 * (lo + hi)
-    scale = np.concatenate((np.full(3, 1.0 / np.sqrt(w)), np.ones(3)))
-    kf.P = symmetrise(kf.P * np.outer(scale, scale))
-    kf.update(z, r / (1.0 - w))
-    return w
+    return golden_section_minimum(trace, 1e-3, 1.0 - 1e-3, iterations)
+
+
+def test_golden_section_minimum_finds_the_minimum_of_a_convex_function():
+    for centre in (0.001, 0.1, 0.37, 0.9, 0.999):
+        x = golden_section_minimum(lambda w, c=centre: (w - c) ** 2 + 1.0, 1e-3, 1.0 - 1e-3, 40)
+        assert abs(x - centre) <= 1e-7
 
 
 def test_update_intersection_matches_the_per_step_inverse_search():
@@ -61,7 +50,9 @@ def test_update_intersection_matches_the_per_step_inverse_search():
         fast.reset(x, p)
         slow.reset(x, p)
         z, r = rng.normal(0.0, 1.0, 3), random_spd(rng, 0.001)
-        w_fast, w_slow = fast.update_intersection(z, r), reference_update_intersection(slow, z, r)
+        w_slow = per_step_inverse_weight(slow, r)
+        w_fast = fast.update_intersection(z, r)
+        slow.apply_intersection(z, r, w_slow)
         assert abs(w_fast - w_slow) <= 1e-6
         np.testing.assert_allclose(fast.x, slow.x, rtol=1e-6, atol=1e-9)
         np.testing.assert_allclose(fast.P, slow.P, rtol=1e-6, atol=1e-9)  # P entries ~1e-3
@@ -99,34 +90,31 @@ def test_batched_association_gives_the_pairwise_pairs_and_maps():
     assert 12 <= len(m.confirmed()) <= 20
 
 
-def reference_choose(rows, gate_chi2, first):
-    """merge_maps' object-by-object choice before the vectorised first step."""
-    taken, joined, joins, new = set(), [], [], []
-    for i, row in enumerate(rows.tolist(), first):
-        best, best_d2 = None, gate_chi2
-        for k, d2 in enumerate(row):
-            if d2 <= best_d2 and k not in taken:
-                best, best_d2 = k, d2
-        if best is None:
-            new.append(i)
-        else:
-            taken.add(best)
-            joined.append(best)
-            joins.append(i)
-    return joined, joins, new
+def test_the_one_by_one_rule():
+    gate = 9.0
+    inf = np.inf
+    # Both objects want cluster 0: the first takes it, the second its next nearest within the gate.
+    assert choose_one_by_one(np.array([[1.0, 5.0], [0.5, 4.0]]), gate, 0) == ([0, 1], [0, 1], [])
+    # The second's only cluster within the gate is taken: it starts a new cluster.
+    assert choose_one_by_one(np.array([[1.0, 5.0], [0.5, 12.0]]), gate, 3) == ([0], [3], [4])
+    # Outside the gate or another colour (inf): new clusters.
+    assert choose_one_by_one(np.array([[9.5, inf], [inf, inf]]), gate, 0) == ([], [], [0, 1])
+    # On the gate is within; of equally near clusters the last.
+    assert choose_one_by_one(np.array([[9.0, inf]]), gate, 0) == ([0], [0], [])
+    assert choose_one_by_one(np.array([[2.0, 2.0, 3.0]]), gate, 0) == ([1], [0], [])
 
 
-def test_cluster_choice_equals_the_object_by_object_rule():
+def test_the_vectorised_choice_equals_the_one_by_one_rule():
     rng = np.random.RandomState(6)
-    conflicts = 0
+    vectorised = 0
     for _ in range(2000):
         m, k = rng.randint(1, 8), rng.randint(0, 8)
         rows = (
             rng.choice([0.5, 1.0, 3.0, 20.0, np.inf], size=(m, k)) if rng.rand() < 0.5 else rng.exponential(6, (m, k))
         )
-        expected = reference_choose(rows, 9.0, 5)
-        assert _choose(rows, 9.0, 5) == expected
-        conflicts += len(expected[0]) < int(
-            np.sum(np.min(np.where(rows <= 9.0, rows, np.inf), axis=1, initial=np.inf) < np.inf)
-        )
-    assert conflicts > 100  # the one-by-one path was exercised too
+        expected = choose_one_by_one(rows, 9.0, 5)
+        assert choose_clusters(rows, 9.0, 5) == expected
+        within = np.where(rows <= 9.0, rows, np.inf)
+        firsts = [int(np.argmin(r[::-1])) for r in within if k and np.isfinite(r).any()]
+        vectorised += len(set(firsts)) == len(firsts)
+    assert 500 < vectorised < 1900  # both paths: rows without conflicts (vectorised) and with (one by one)

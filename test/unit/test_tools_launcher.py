@@ -39,6 +39,29 @@ def _alive(pid):
         return False
 
 
+def _ends_within(pid, seconds):
+    """Whether the process has ended (or is a zombie) within `seconds`."""
+    deadline = time.time() + seconds
+    while _alive(pid) and time.time() < deadline:
+        time.sleep(0.05)
+    return not _alive(pid)
+
+
+def _parent_with_a_child_ending_with_it(ignore_sigint):
+    """A process group whose parent starts a sleeping child the way the mission starts its processes; returns the
+    parent and the child's pid."""
+    parent = _group(
+        ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); " if ignore_sigint else "")
+        + "import subprocess, sys, time; "
+        "from perception_formation.tools.launcher import own_group_ending_with_parent; "
+        "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'], "
+        "preexec_fn=own_group_ending_with_parent); "
+        "print(c.pid, flush=True); time.sleep(60)",
+        stdout=subprocess.PIPE,
+    )
+    return parent, int(parent.stdout.readline())
+
+
 def test_stop_reaches_the_children_of_the_group():
     # The parent starts a child that sleeps; SIGINT to the group ends both, not only the parent.
     parent = _group(
@@ -52,10 +75,7 @@ def test_stop_reaches_the_children_of_the_group():
     stop_process_group(parent, timeout=10)
     parent.stdout.close()
     assert parent.returncode is not None
-    deadline = time.time() + 5.0
-    while _alive(child) and time.time() < deadline:
-        time.sleep(0.05)
-    assert not _alive(child)
+    assert _ends_within(child, 5.0)
 
 
 def test_a_process_that_ignores_sigint_is_killed_after_the_timeout():
@@ -71,46 +91,19 @@ def test_a_process_that_ignores_sigint_is_killed_after_the_timeout():
 def test_a_child_of_a_killed_parent_gets_sigint_and_ends():
     # The mission starts its recorder and simulation this way: a mission killed by SIGKILL (a test's timeout)
     # must not leave them running. The parent is killed before it can stop its child.
-    parent = _group(
-        "import subprocess, sys, time; "
-        "from perception_formation.tools.launcher import own_group_ending_with_parent; "
-        "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'], "
-        "preexec_fn=own_group_ending_with_parent); "
-        "print(c.pid, flush=True); time.sleep(60)",
-        stdout=subprocess.PIPE,
-    )
-    child = int(parent.stdout.readline())
+    parent, child = _parent_with_a_child_ending_with_it(ignore_sigint=False)
     assert _alive(child) and os.getpgid(child) == child  # in its own group: the parent's SIGINT does not reach it
     parent.kill()
     parent.wait()
     parent.stdout.close()
-    deadline = time.time() + 5.0
-    while _alive(child) and time.time() < deadline:
-        time.sleep(0.05)
-    assert not _alive(child)
+    assert _ends_within(child, 5.0)
 
 
 def test_a_child_started_with_sigint_ignored_still_ends_with_its_parent():
     # A CI job started in the background inherits SIGINT ignored; the mission's processes must not.
-    parent = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import signal, subprocess, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
-            "from perception_formation.tools.launcher import own_group_ending_with_parent; "
-            "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'], "
-            "preexec_fn=own_group_ending_with_parent); "
-            "print(c.pid, flush=True); time.sleep(60)",
-        ],
-        stdout=subprocess.PIPE,
-        preexec_fn=os.setsid,
-    )
-    child = int(parent.stdout.readline())
+    parent, child = _parent_with_a_child_ending_with_it(ignore_sigint=True)
     assert _alive(child)
     parent.kill()
     parent.wait()
     parent.stdout.close()
-    deadline = time.time() + 5.0
-    while _alive(child) and time.time() < deadline:
-        time.sleep(0.05)
-    assert not _alive(child)
+    assert _ends_within(child, 5.0)

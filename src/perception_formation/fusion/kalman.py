@@ -85,25 +85,32 @@ class ConstantVelocityKF:
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
             raise ValueError("measurement and its covariance must be finite")
         trace = intersection_trace(np.linalg.inv(self.P[:3, :3]), np.linalg.inv(r))
+        w = golden_section_minimum(trace, 1e-3, 1.0 - 1e-3, iterations)
+        self.apply_intersection(z, r, w)
+        return w
 
-        lo, hi = 1e-3, 1.0 - 1e-3
-        ratio = (np.sqrt(5.0) - 1.0) / 2.0
-        a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-        fa, fb = trace(a), trace(b)
-        for _ in range(iterations):
-            if fa <= fb:
-                hi, b, fb = b, a, fa
-                a = hi - ratio * (hi - lo)
-                fa = trace(a)
-            else:
-                lo, a, fa = a, b, fb
-                b = lo + ratio * (hi - lo)
-                fb = trace(b)
-        w = 0.5 * (lo + hi)
+    def apply_intersection(self, z, r, w):
+        """The covariance-intersection correction with the weight w in (0, 1) already chosen."""
         scale = np.concatenate((np.full(3, 1.0 / np.sqrt(w)), np.ones(3)))
         self.P = symmetrise(self.P * np.outer(scale, scale))
         self.update(z, r / (1.0 - w))
-        return w
+
+
+def golden_section_minimum(f, lo, hi, iterations):
+    """The minimum of f, unimodal on [lo, hi], to within (hi - lo) * 0.618**iterations; one evaluation a step."""
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    fa, fb = f(a), f(b)
+    for _ in range(iterations):
+        if fa <= fb:
+            hi, b, fb = b, a, fa
+            a = hi - ratio * (hi - lo)
+            fa = f(a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + ratio * (hi - lo)
+            fb = f(b)
+    return 0.5 * (lo + hi)
 
 
 def intersection_trace(prior_info, measurement_info):

@@ -185,7 +185,7 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     for first, end in zip(starts[:-1].tolist(), starts[1:].tolist()):
         members = slice(first, end)
         rows = _distances(positions[members], covs[members], obj_colors[members], obj_colors[clusters], infos, vectors)
-        joined, joins, new = _choose(rows, gate_chi2, first)
+        joined, joins, new = choose_clusters(rows, gate_chi2, first)
         if joined:  # each cluster is joined at most once per map: plain fancy-index updates are exact
             infos[joined] += obj_infos[joins]
             vectors[joined] += obj_vectors[joins]
@@ -202,11 +202,10 @@ def merge_maps(maps, gate_chi2, localisation_noise):
     return [MapObject(k, objects[i].color, centres[k], covs[k], hits[k], True) for k, i in enumerate(clusters)]
 
 
-def _choose(rows, gate_chi2, first):
-    """The clusters the objects of one map join, in the objects' order: each the nearest cluster within the gate
-    not taken by an earlier object of its map (of equally near ones the last). Returns (clusters joined, objects
-    joining them, objects starting new clusters), objects numbered from `first`. When no two objects want the same
-    cluster, their first choices are the answer (one vectorised step); otherwise they are taken one by one."""
+def choose_clusters(rows, gate_chi2, first):
+    """The clusters the objects of one map join (rows: objects x clusters, squared distances), as
+    choose_one_by_one decides. When no two objects want the same cluster, their first choices are the answer and
+    are taken in one vectorised step; otherwise one by one."""
     count = rows.shape[0]
     if not rows.shape[1]:
         return [], [], list(range(first, first + count))
@@ -217,6 +216,13 @@ def _choose(rows, gate_chi2, first):
     if len(set(wanted)) == len(wanted):
         objects = (np.flatnonzero(found) + first).tolist()
         return wanted, objects, (np.flatnonzero(~found) + first).tolist()
+    return choose_one_by_one(rows, gate_chi2, first)
+
+
+def choose_one_by_one(rows, gate_chi2, first):
+    """merge_maps' rule: in the objects' order, each object joins the nearest cluster within the gate not taken by
+    an earlier object of its map (of equally near ones the last). Returns (clusters joined, objects joining them,
+    objects starting new clusters), objects numbered from `first`."""
     taken, joined, joins, new = set(), [], [], []
     for i, row in enumerate(rows.tolist(), first):
         best_k, best_d2 = None, gate_chi2

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """SensFuse's status on /diagnostics and /diagnostics_agg: OK while uav2's estimates arrive, WARN naming uav2 once
 they stop for longer than neighbour_timeout (1 s), OK again when they resume; the aggregator shows it in uav1's
-group as /uav1/sens_fuse."""
+group as /uav1/sens_fuse, and its Team group (every drone's components) takes the worst level."""
 
 import threading
 import time
@@ -15,13 +15,14 @@ from perception_formation.msg import CentroidEstimate
 
 NAME = "uav1/sens_fuse"
 AGG_NAME = "/uav1/sens_fuse"
+TEAM_NAME = "/Team"  # config/diagnostics_aggregator.yaml: every drone's components
 
 
 class DiagnosticsTest(unittest.TestCase):
     def setUp(self):
         rospy.init_node("diagnostics_test", anonymous=True)
         self.lock = threading.Lock()
-        self.raw, self.agg = [], []
+        self.raw, self.agg, self.team = [], [], []
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_raw)
         rospy.Subscriber("/diagnostics_agg", DiagnosticArray, self.on_agg)
         self.pub = rospy.Publisher("/uav2/sens_fuse/estimate", CentroidEstimate, queue_size=1)
@@ -48,6 +49,7 @@ class DiagnosticsTest(unittest.TestCase):
     def on_agg(self, msg):
         with self.lock:
             self.agg += [(time.monotonic(), s) for s in msg.status if s.name == AGG_NAME]
+            self.team += [(time.monotonic(), s) for s in msg.status if s.name == TEAM_NAME]
 
     def wait_for(self, statuses, level, since, timeout):
         deadline = time.monotonic() + timeout
@@ -69,6 +71,7 @@ class DiagnosticsTest(unittest.TestCase):
         ages = {v.key: v.value for v in ok.values}
         self.assertLess(float(ages["neighbour uav2 age [s]"]), 1.0)
         self.wait_for("agg", DiagnosticStatus.OK, start, 20.0)
+        self.wait_for("team", DiagnosticStatus.OK, start, 20.0)
 
         self.streaming = False
         stopped = time.monotonic()
@@ -77,6 +80,7 @@ class DiagnosticsTest(unittest.TestCase):
         self.assertGreater(float({v.key: v.value for v in warn.values}["neighbour uav2 age [s]"]), 1.0)
         agg = self.wait_for("agg", DiagnosticStatus.WARN, stopped, 5.0)
         self.assertIn("uav2 stale", agg.message)
+        self.wait_for("team", DiagnosticStatus.WARN, stopped, 5.0)  # the team's worst level
         with self.lock:
             groups = {s.name for _, s in self.agg}
         self.assertNotIn("/Other/" + NAME, groups, "uav1's group did not claim its status")

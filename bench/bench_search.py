@@ -11,6 +11,11 @@ metrics.json:
 - all_found_n*: share of the runs in which every detectable object was detected (time_to_all_detected_s known);
 - time_to_all_detected_s_n*: mean of the runs in which all were found.
 
+The search region is the disc of SEARCH_RADIUS_M[n] around the drones' recorded centroid: the mission's default 6 m
+for 3 drones; 9 m for 5, whose take-off centroid (-1.2, -2.4) lies 7.2 m from the nearest of the world's objects
+(with 6 m the region holds none of them and the mission ends with "no objects found", without a search phase).
+A run without a search phase is counted in runs_n* but not in the means; its mission's last lines go to stderr.
+
 Set PF_BENCH_SEARCH_SEEDS to the number of seeds (default 5); PF_BENCH_SEARCH_TEAMS to e.g. "3" for one team.
 """
 
@@ -30,6 +35,8 @@ LOADED = False
 SEEDS = int(os.environ.get("PF_BENCH_SEARCH_SEEDS", "5"))
 TEAMS = tuple(int(n) for n in os.environ.get("PF_BENCH_SEARCH_TEAMS", "3 5").split())
 SPEED = 0.444
+#: [m] --search-radius per team size (see above)
+SEARCH_RADIUS_M = {3: 6.0, 5: 9.0}
 ROS_PY = "/usr/bin/python3"
 
 
@@ -38,12 +45,17 @@ def one_mission(n, seed, out):
     uavs = ["uav%d" % (i + 1) for i in range(n)]
     argv = ["rosrun", "perception_formation", "mission", "--search", "coverage", "--uavs"] + uavs
     argv += ["--seed", str(seed), "--search-speed", str(SPEED), "--hold", "5", "--out", out]
-    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=3600)
+    argv += ["--search-radius", str(SEARCH_RADIUS_M.get(n, 6.0))]
+    run = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=3600)
     path = os.path.join(out, "metrics.json")
-    if not os.path.exists(path):
-        return None
-    with open(path) as handle:
-        return json.load(handle)
+    metrics = None
+    if os.path.exists(path):
+        with open(path) as handle:
+            metrics = json.load(handle)
+    if metrics is None or metrics.get("search_duration_s") is None:
+        tail = run.stdout.decode("utf-8", "replace").splitlines()[-5:]
+        sys.stderr.write("bench_search: n=%d seed=%d without a search phase:\n  %s\n" % (n, seed, "\n  ".join(tail)))
+    return metrics
 
 
 def figures_of(n, runs):

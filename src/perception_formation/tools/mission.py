@@ -24,6 +24,7 @@ from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFA
 from perception_formation.msg import CentroidEstimate, CoverageSummary, FormationClaim, MotionState
 from perception_formation.srv import GetState, SetFlag, SetFlagRequest, SetMode, SetSearchCircle
 from perception_formation.tools.bag import EVENTS_TOPIC, ODOMETRY_TOPICS
+from perception_formation.tools.coverage_follow_up import FollowUpDiscs
 from perception_formation.tools.team import TeamView
 
 #: Per-drone services the mission waits for and calls: key -> (name relative to the drone, type).
@@ -42,7 +43,7 @@ LANDED_HEIGHT_M = 0.3
 #: [s] take-off and landing timeouts; how long the drones may take to agree again after a lap.
 TAKEOFF_TIMEOUT_S = LANDING_TIMEOUT_S = 60.0
 AGREEMENT_TIMEOUT_S = 15.0
-#: --search coverage: at most this many regions around the known objects after the search region
+#: --search coverage: at most this many discs around the known objects after the search region
 MAX_FOLLOW_UP_REGIONS = 10
 
 
@@ -223,57 +224,77 @@ class Mission:
         self.set_flag(SetFlagRequest.FLAG_AUTOMATIC, True)
         self.set_flag(SetFlagRequest.FLAG_MOTION, True)
 
-    def cover(self, centre, radius, what, then=None):
+    def set_region(self, centre, radius, what):
         """Every drone covers the disc of `radius` around `centre` (the same region for all: the centre is set
-        explicitly), then `then()` is called; True once every living drone's merged map is complete under a plan
-        newer than the last one shared before (a set circle equal to the current one is moved by 1 mm)."""
+        explicitly); the plan epoch whose completion counts (newer than the last one shared before; a set circle
+        equal to the current one is moved by 1 mm)."""
         epoch = self.team.coverage_epoch() + 1
         state = self.proxies[(self.args.uavs[0], "get_state")]().state
         if (state.search_center.x, state.search_center.y, state.search_radius) == (centre[0], centre[1], radius):
             centre = (centre[0] + 1e-3, centre[1])
         self.set_search_centre(radius, centre)
-        if then is not None:
-            then()
         print(
-            "[mission] covering %s: a %.1f m disc around (%.2f, %.2f), %d objects known"
-            % (what, radius, centre[0], centre[1], self.team.objects_known()),
+            "[mission] t=%6.1f s covering %s: a %.1f m disc around (%.2f, %.2f), %d objects known"
+            % (self.now(), what, radius, centre[0], centre[1], self.team.objects_known()),
             flush=True,
         )
         self.emit("coverage_region", center=[float(centre[0]), float(centre[1])], radius=float(radius))
+        return epoch
+
+    def cover(self, centre, radius, what, then=None, follow=None):
+        """Cover the disc (set_region), then call `then()`; True once every living drone's merged map is complete
+        under the newest plan. With `follow` (FollowUpDiscs), a newly found object whose required disc reaches
+        beyond the one being covered switches the drones to that disc at once."""
+        epoch = [self.set_region(centre, radius, what)]
+        if then is not None:
+            then()
+        known = [self.team.objects_known()]
+
+        def complete():
+            if follow is not None and self.team.objects_known() > known[0]:
+                agreed = self.team.agreed_estimate()
+                if agreed is not None:
+                    known[0] = agreed[1]
+                    disc = follow.update(agreed[0], self.team.spread_radius())
+                    if disc is not None:
+                        epoch[0] = self.set_region(disc[0], disc[1], what + " (grown)")
+                        return False
+            return self.team.coverage_complete(epoch[0])
+
         timeout = max(1.0, self.args.duration - self.now())
-        if not self.wait_until(lambda: self.team.coverage_complete(epoch), timeout, "%s covered" % what):
+        if not self.wait_until(complete, timeout, "%s covered" % what):
             self.result_reason = "%s not covered within --duration %.0f s" % (what, self.args.duration)
             return False
         fractions = self.team.coverage_fractions()
         self.emit("coverage_complete", what=what, fractions=fractions)
-        print("[mission] %s covered: %s" % (what, self.team.progress()), flush=True)
+        print("[mission] t=%6.1f s %s covered: %s" % (self.now(), what, self.team.progress()), flush=True)
         return True
 
     def coverage_search(self):
-        """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then discs
-        around the fused centroid while they find new objects (at most MAX_FOLLOW_UP_REGIONS). A follow-up disc
-        reaches --coverage-margin beyond the farthest known object (the objects' spread), so it takes in the ground
-        next to every object found, also at the edge of the cluster where a missing object biases the centroid;
-        the ground already seen is not flown again (the drones' maps keep it)."""
+        """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then the
+        follow-up discs (coverage_follow_up): around the fused centroid, reaching --coverage-margin beyond the
+        farthest known object, grown as soon as new objects need it, until the disc covered holds the required one
+        (at most MAX_FOLLOW_UP_REGIONS discs). The ground already seen is not flown again (the drones' maps keep
+        it)."""
         state = self.start_search()
         centre = (state.search_center.x, state.search_center.y)
         if not self.cover(centre, self.args.search_radius, "the search region", self.start_motion):
             return False
-        for _ in range(MAX_FOLLOW_UP_REGIONS):
-            if self.team.objects_known() == 0:
-                self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
-                return False
+        if self.team.objects_known() == 0:
+            self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
+            return False
+        follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS)
+        while True:
             if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
                 return False
-            centre, before = self.team.agreed_estimate()
-            radius = self.team.spread_radius() + self.args.coverage_margin
-            if not self.cover(centre, radius, "the region around the known objects"):
-                return False
-            if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
-                return False
-            if self.team.objects_known() <= before:
+            centre, _ = self.team.agreed_estimate()
+            disc = follow.update(centre, self.team.spread_radius())
+            if disc is None:
+                if follow.exhausted:
+                    print("[mission] %d follow-up discs covered: the search ends" % follow.regions, flush=True)
                 return True
-        return True
+            if not self.cover(disc[0], disc[1], "the region around the known objects", follow=follow):
+                return False
 
     def circle_search(self):
         """Automatic circle around the drones' recorded centroid, widened by --search-step after every lap in which

@@ -1,4 +1,4 @@
-"""The coverage search's follow-up discs: the required disc, containment, growing while a disc is covered, the end."""
+"""The coverage search's follow-up discs: the required disc, containment, when a new disc starts, the end."""
 
 import math
 
@@ -21,40 +21,45 @@ def test_disc_contains_with_and_without_tolerance():
 
 def test_first_update_sets_the_required_disc_and_counts_it():
     follow = FollowUpDiscs(margin=2.0, max_regions=10)
-    assert follow.update((3.2, 4.75), 1.8) == ((3.2, 4.75), pytest.approx(3.8))
-    assert follow.regions == 1 and follow.current == ((3.2, 4.75), pytest.approx(3.8))
+    assert follow.update((3.2, 4.75), 1.8, 4) == ((3.2, 4.75), pytest.approx(3.8))
+    assert follow.regions == 1 and follow.current == ((3.2, 4.75), pytest.approx(3.8)) and follow.known == 4
 
 
-def test_a_required_disc_inside_the_covered_one_starts_nothing():
-    """Nothing new found (the same centroid and spread), or objects found well inside: the search ends."""
+def test_a_disc_that_found_nothing_new_ends_the_search():
+    """Even when the refined estimates move the required disc a little beyond the tolerance."""
     follow = FollowUpDiscs(margin=2.0, max_regions=10)
-    follow.update((6.0, 5.7), 5.2)
-    assert follow.update((6.0, 5.7), 5.2) is None
-    assert follow.update((6.1, 5.7), 5.2) is None  # the estimates' jitter (within the tolerance)
-    assert follow.update((5.0, 5.0), 2.0) is None
+    follow.update((6.0, 5.7), 5.2, 10)
+    assert follow.update((6.4, 5.7), 5.2, 10) is None
     assert follow.regions == 1
 
 
-def test_a_required_disc_reaching_beyond_grows_the_search():
+def test_new_objects_inside_the_covered_disc_end_the_search():
+    follow = FollowUpDiscs(margin=2.0, max_regions=10)
+    follow.update((6.0, 5.7), 5.2, 9)
+    assert follow.update((6.1, 5.7), 5.2, 10) is None  # the estimates' jitter (within the tolerance)
+    assert follow.update((5.0, 5.0), 2.0, 11) is None
+    assert follow.regions == 1
+
+
+def test_new_objects_that_widen_the_required_disc_start_a_new_one():
     """The default world's discs as they grew in a mission: each reaches beyond the last, so each is covered."""
     follow = FollowUpDiscs(margin=2.0, max_regions=10)
-    discs = [((3.20, 4.75), 1.8), ((4.17, 5.68), 3.1), ((5.68, 5.24), 3.9), ((6.02, 5.70), 5.2)]
-    for centre, spread in discs:
-        disc = follow.update(centre, spread)
+    discs = [((3.20, 4.75), 1.8, 4), ((4.17, 5.68), 3.1, 6), ((5.68, 5.24), 3.9, 9), ((6.02, 5.70), 5.2, 10)]
+    for centre, spread, known in discs:
+        disc = follow.update(centre, spread, known)
         assert disc is not None and disc[1] == pytest.approx(spread + 2.0)
     assert follow.regions == 4
-    # an object 2 m beyond the last disc's edge makes the next one reach past it
-    far = follow.update((6.5, 6.2), 5.2 + 1.5)
+    far = follow.update((6.5, 6.2), 5.2 + 1.5, 11)  # an object beyond the last disc's edge
     assert far == ((6.5, 6.2), pytest.approx(8.7)) and follow.current == far
     assert not disc_contains(((6.02, 5.70), 7.2), far)
 
 
 def test_at_most_max_regions_discs():
     follow = FollowUpDiscs(margin=1.0, max_regions=2)
-    assert follow.update((0.0, 0.0), 1.0) is not None
-    assert follow.update((0.0, 0.0), 3.0) is not None
+    assert follow.update((0.0, 0.0), 1.0, 1) is not None
+    assert follow.update((0.0, 0.0), 3.0, 2) is not None
     assert follow.exhausted
-    assert follow.update((0.0, 0.0), 9.0) is None
+    assert follow.update((0.0, 0.0), 9.0, 3) is None
     assert follow.regions == 2
 
 

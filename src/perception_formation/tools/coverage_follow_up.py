@@ -2,11 +2,15 @@
 
 After the search region, the ground next to every object found must be seen: the required disc is centred on the
 fused centroid and reaches `margin` beyond the farthest known object (the estimates' spread radius). The mission
-covers the required disc; while it is being covered, newly found objects that make the required disc reach beyond
-the one being covered switch the drones to the new one at once (they do not first finish a disc that is no longer
-what the rule asks for). The search ends when the disc being covered is complete and contains the required disc
-of everything then known: no object can lie within `margin` of a known one unseen. A required disc inside the one
-covered (within `tolerance`, the estimates' jitter) starts nothing new.
+covers the required disc, and once it is complete asks for the disc the objects then known require: the search ends
+when the covered disc found no new object (the required disc is the same, up to the estimates' refinement), or when
+the required disc lies within the one covered (within `tolerance`, the estimates' jitter): no object can lie within
+`margin` of a known one unseen. Objects found inside the covered disc that do not widen the required one start no
+new disc (the search used to cover one more whenever a disc found anything new).
+
+Switching the drones to a grown disc as soon as a new object needs it, before the current one is complete, was
+tried and is not done: in the ROS-free three-drone run of the default world it took 56.2 s instead of 50.6 s (every
+switch is a new partition, and the drones leave their bands half swept), with five drones 56.2 s against 56.6 s.
 """
 
 import math
@@ -26,27 +30,28 @@ def disc_contains(outer, inner, tolerance=0.0):
 
 class FollowUpDiscs:
     """The follow-up discs of one search: `update` with the agreed centroid and spread gives the disc to cover
-    next, or None when the one being covered already holds the required disc (or `max_regions` were set)."""
+    next, or None when the one covered already holds the required disc (or `max_regions` were set)."""
 
     def __init__(self, margin, max_regions, tolerance=0.25):
         if not (math.isfinite(margin) and margin > 0):
             raise ValueError("follow-up margin must be finite and > 0, got %r" % (margin,))
         self.margin, self.max_regions, self.tolerance = float(margin), int(max_regions), float(tolerance)
         self.current = None
+        self.known = None  # objects known when the current disc was set
         self.regions = 0
 
     @property
     def exhausted(self):
         return self.regions >= self.max_regions
 
-    def update(self, centre, spread_radius):
-        """The new disc ((x, y), radius) to cover, or None to go on with the current one (or end once it is
-        complete)."""
+    def update(self, centre, spread_radius, known):
+        """The next disc ((x, y), radius) to cover, given the agreed centroid, spread and number of objects known;
+        None: the search ends."""
         wanted = required_disc(centre, spread_radius, self.margin)
-        if self.current is not None and disc_contains(self.current, wanted, self.tolerance):
+        if self.current is not None and (known <= self.known or disc_contains(self.current, wanted, self.tolerance)):
             return None
         if self.exhausted:
             return None
-        self.current = wanted
+        self.current, self.known = wanted, int(known)
         self.regions += 1
         return wanted

@@ -241,28 +241,14 @@ class Mission:
         self.emit("coverage_region", center=[float(centre[0]), float(centre[1])], radius=float(radius))
         return epoch
 
-    def cover(self, centre, radius, what, then=None, follow=None):
+    def cover(self, centre, radius, what, then=None):
         """Cover the disc (set_region), then call `then()`; True once every living drone's merged map is complete
-        under the newest plan. With `follow` (FollowUpDiscs), a newly found object whose required disc reaches
-        beyond the one being covered switches the drones to that disc at once."""
-        epoch = [self.set_region(centre, radius, what)]
+        under its plan."""
+        epoch = self.set_region(centre, radius, what)
         if then is not None:
             then()
-        known = [self.team.objects_known()]
-
-        def complete():
-            if follow is not None and self.team.objects_known() > known[0]:
-                agreed = self.team.agreed_estimate()
-                if agreed is not None:
-                    known[0] = agreed[1]
-                    disc = follow.update(agreed[0], self.team.spread_radius())
-                    if disc is not None:
-                        epoch[0] = self.set_region(disc[0], disc[1], what + " (grown)")
-                        return False
-            return self.team.coverage_complete(epoch[0])
-
         timeout = max(1.0, self.args.duration - self.now())
-        if not self.wait_until(complete, timeout, "%s covered" % what):
+        if not self.wait_until(lambda: self.team.coverage_complete(epoch), timeout, "%s covered" % what):
             self.result_reason = "%s not covered within --duration %.0f s" % (what, self.args.duration)
             return False
         fractions = self.team.coverage_fractions()
@@ -273,9 +259,8 @@ class Mission:
     def coverage_search(self):
         """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then the
         follow-up discs (coverage_follow_up): around the fused centroid, reaching --coverage-margin beyond the
-        farthest known object, grown as soon as new objects need it, until the disc covered holds the required one
-        (at most MAX_FOLLOW_UP_REGIONS discs). The ground already seen is not flown again (the drones' maps keep
-        it)."""
+        farthest known object, until the disc covered holds the one the objects then known require (at most
+        MAX_FOLLOW_UP_REGIONS discs). The ground already seen is not flown again (the drones' maps keep it)."""
         state = self.start_search()
         centre = (state.search_center.x, state.search_center.y)
         if not self.cover(centre, self.args.search_radius, "the search region", self.start_motion):
@@ -287,13 +272,13 @@ class Mission:
         while True:
             if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
                 return False
-            centre, _ = self.team.agreed_estimate()
-            disc = follow.update(centre, self.team.spread_radius())
+            centre, known = self.team.agreed_estimate()
+            disc = follow.update(centre, self.team.spread_radius(), known)
             if disc is None:
                 if follow.exhausted:
                     print("[mission] %d follow-up discs covered: the search ends" % follow.regions, flush=True)
                 return True
-            if not self.cover(disc[0], disc[1], "the region around the known objects", follow=follow):
+            if not self.cover(disc[0], disc[1], "the region around the known objects"):
                 return False
 
     def circle_search(self):

@@ -29,6 +29,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>rosnode</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rosbash</exec_depend>

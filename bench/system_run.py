@@ -124,14 +124,14 @@ def ros_processes(root):
 class System:
     """roslaunch simulation.launch in its own process group on its own master."""
 
-    def __init__(self, n, workdir, extra_sim_params):
+    def __init__(self, n, workdir, extra_sim_params, rtf=0.0):
         self.n = n
         self.uavs = ["uav%d" % (i + 1) for i in range(n)]
         self.port = free_port()
         self.workdir = workdir
         sim_config = os.path.join(workdir, "sim.yaml")
         with open(sim_config, "w") as handle:
-            yaml.safe_dump(dict({"lockstep": True}, **extra_sim_params), handle)
+            yaml.safe_dump(dict({"lockstep": rtf == 0.0}, **extra_sim_params), handle)
         self.cmd = [
             "roslaunch",
             "-p",
@@ -140,7 +140,7 @@ class System:
             "simulation.launch",
             "uav_names:=[%s]" % ",".join(self.uavs),
             "world:=%s" % world_file(n, workdir),
-            "rtf:=0",
+            "rtf:=%g" % rtf,
             "sim_config:=%s" % sim_config,
         ]
         self.log = open(os.path.join(workdir, "launch.log"), "w")
@@ -292,7 +292,7 @@ def stop_profilers(profilers):
 def measure(args):
     workdir = tempfile.mkdtemp(prefix="pf_bench_n%d_" % args.uavs)
     extra = json.loads(args.sim_params) if args.sim_params else {}
-    system = System(args.uavs, workdir, extra)
+    system = System(args.uavs, workdir, extra, args.rtf)
     system.start()
     try:
         system.wait_for_sim_time(args.timeout)  # roslaunch alone can take minutes on a loaded machine
@@ -378,6 +378,13 @@ def main(argv):
     parser.add_argument("--py-spy", default="py-spy")
     parser.add_argument("--rate", type=int, default=25, help="py-spy samples per second")
     parser.add_argument("--gil", action="store_true", help="py-spy samples only the thread holding the GIL")
+    parser.add_argument(
+        "--rtf",
+        type=float,
+        default=0.0,
+        help="0: free-running with lockstep cameras (the benchmark); > 0: clock paced at this real-time factor, "
+        "without lockstep, so that two commits are compared at the same message rates whatever the machine's load",
+    )
     parser.add_argument("--sim-params", default="", help="JSON of extra stub_sim parameters")
     args = parser.parse_args(argv)
     print(json.dumps(measure(args)))

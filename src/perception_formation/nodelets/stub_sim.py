@@ -14,11 +14,11 @@ import threading
 import time
 
 import rospy
-import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Header, String
+from tf2_msgs.msg import TFMessage
 
 from perception_formation import mrs_profile
 from perception_formation.nodelets.base import Component, ParamError
@@ -53,6 +53,13 @@ def _is_color(value):
     )
 
 
+#: queue_size of the 100 Hz streams (/clock, /tf, odometry): None publishes synchronously, written to each
+#: subscriber's socket in the simulator's loop. A queued publisher wakes one writer thread per subscriber and
+#: message (about ten subscribe to /clock), which was most of the simulator's publishing cost; a subscriber that
+#: stops reading without closing its socket would block the loop only once the kernel's socket buffer is full.
+STREAM_QUEUE = None
+
+
 class _DroneWire:
     """Publishers and frame names of one drone; its camera either renders here or in the drone's manager."""
 
@@ -62,7 +69,7 @@ class _DroneWire:
         self.fcu_frame = name + "/fcu"
         self.optical_frame = optical_frame(name)
         topics = mrs_profile.profile(profile)
-        self.odom_pub = rospy.Publisher("/%s/%s" % (name, topics.odometry_topic), Odometry, queue_size=10)
+        self.odom_pub = rospy.Publisher("/%s/%s" % (name, topics.odometry_topic), Odometry, queue_size=STREAM_QUEUE)
         self.slow_odom_pub = (
             rospy.Publisher("/%s/%s" % (name, topics.slow_odometry_topic), Odometry, queue_size=10)
             if topics.slow_odometry_topic
@@ -185,14 +192,14 @@ class StubSim(Component):
             for n in uav_names
         }
 
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if self.publish_clock else None
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=STREAM_QUEUE) if self.publish_clock else None
         if self.publish_clock and not rospy.get_param("/use_sim_time", False):
             rospy.logwarn(
                 "[%s] publishing /clock but /use_sim_time is not true: other nodes will use wall time" % self.name
             )
         self.rtf_pub = rospy.Publisher(self.private("real_time_factor"), Float64, queue_size=1)
         self.collision_pub = rospy.Publisher(self.private("collisions"), String, queue_size=10)
-        self.tf_pub = tf2_ros.TransformBroadcaster()
+        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=STREAM_QUEUE)
         self.stamp_base = 0.0 if self.publish_clock else rospy.get_time()
         self.truth = SimTruth(self.private, self.sim, self.world, self.sensor, self.origin_frame, self.wires)
         self.truth.publish_world(self._stamp(0.0))
@@ -342,7 +349,7 @@ class StubSim(Component):
             t.transform.rotation = pose.orientation
             transforms.append(t)
         if transforms:
-            self.tf_pub.sendTransform(transforms)
+            self.tf_pub.publish(TFMessage(transforms=transforms))
 
     def _publish_camera(self, drone):
         """Render the frame here, or send its true pose to the camera in the drone's manager (sim_camera)."""

@@ -29,9 +29,14 @@ from perception_formation.tools.launcher import SystemLauncher
 from perception_formation.tools.metrics import SLOT_TOLERANCE_M
 
 
+#: the thesis' circle search, in which docs/control.md's closed-loop figures were measured (the mission's default
+#: is the coverage search)
+SEARCH = ["--search", "circle"]
+
+
 def launch_configuration(variant, seed, uavs, world):
     """mission's own launch arguments and configs, with the optimiser variant added to the custom_config."""
-    args = mission_cli.parse_args(["--seed", str(seed), "--world", world, "--uavs"] + list(uavs))
+    args = mission_cli.parse_args(SEARCH + ["--seed", str(seed), "--world", world, "--uavs"] + list(uavs))
     launch_args, configs = mission_cli.launch_configuration(args)
     name, params = configs["custom_config"]
     params["motion_optimizer"]["variant"] = variant
@@ -48,7 +53,9 @@ def fly(variant, seed, uavs, world, out):
     launcher.start()  # also points this process' ROS_MASTER_URI at the launch's master
     try:
         launcher.wait_for_sim_time(timeout=60.0)
-        cmd = ["rosrun", "perception_formation", "mission", "--attach", "--seed", str(seed), "--world", world]
+        cmd = (
+            ["rosrun", "perception_formation", "mission", "--attach"] + SEARCH + ["--seed", str(seed), "--world", world]
+        )
         cmd += ["--uavs"] + list(uavs) + ["--out", out]
         print("[mission_variants] %s: %s" % (variant, " ".join(cmd)), flush=True)
         with open(os.path.join(out, "mission.log"), "w") as log:

@@ -60,7 +60,7 @@ motion_optimizer:
     min_radius: 1.0
     max_radius: 20.0
     linear_speed: 0.222         # [m/s] of the virtual point in automatic mode (original: 0.222)
-  search_mode: circle           # circle (the thesis' widening circle) or coverage (cooperative coverage search)
+  search_mode: coverage         # coverage (cooperative coverage search) or circle (the thesis' widening circle)
   coverage:                     # search_mode coverage: the disc of search_circle centre/radius, split per drone
     cell_size: 0.5              # [m] coverage-map cell
     overlap: 0.2                # share of the seen strip that neighbouring lanes share

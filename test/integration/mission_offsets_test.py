@@ -29,7 +29,7 @@ class MissionOffsetsTest(unittest.TestCase):
     def test_mission_meets_the_targets_against_ground_truth(self):
         uavs = rospy.get_param("/uav_names")
         out = tempfile.mkdtemp(prefix="pf_mission_offsets_%d_" % len(uavs))
-        code = mission.main(["--attach", "--uavs"] + uavs + ["--world", WORLD, "--out", out])
+        code = mission.main(["--attach", "--search", "circle", "--uavs"] + uavs + ["--world", WORLD, "--out", out])
         with open(os.path.join(out, "metrics.json")) as handle:
             metrics = json.load(handle)
         keys = (

@@ -20,7 +20,7 @@ class MissionTest(unittest.TestCase):
         uavs = rospy.get_param("/uav_names")
         world = WORLD
         out = tempfile.mkdtemp(prefix="pf_mission_%d_" % len(uavs))
-        code = mission.main(["--attach", "--uavs"] + uavs + ["--world", world, "--out", out])
+        code = mission.main(["--attach", "--search", "circle", "--uavs"] + uavs + ["--world", world, "--out", out])
         with open(os.path.join(out, "metrics.json")) as handle:
             metrics = json.load(handle)
         summary = {

@@ -31,8 +31,9 @@ def _searching(ctrl, center=(0.0, 0.0), radius=6.0):
     assert modes.mode == motion_modes.SEARCHING
 
 
-def test_circle_is_the_default_and_has_no_coverage():
-    assert _controller().coverage is None
+def test_coverage_is_the_default_and_circle_has_no_coverage():
+    assert _controller().coverage is not None
+    assert _controller(search_mode="circle").coverage is None
 
 
 def test_coverage_tick_follows_the_own_path_without_a_slot():

@@ -5,9 +5,12 @@ import subprocess
 import sys
 
 import pytest
+import yaml
 
+from perception_formation.nodelets.motion_optimizer_params import PARAMS as MOTION_OPTIMIZER_PARAMS
 from perception_formation.sim.world import load_world
 from perception_formation.tools.mission_cli import (
+    PACKAGE_DIR,
     WORLDS_DIR,
     launch_configuration,
     parse_args,
@@ -16,7 +19,7 @@ from perception_formation.tools.mission_cli import (
 )
 
 
-def test_defaults_fly_the_thesis_mission():
+def test_defaults_fly_the_thesis_world_with_three_drones():
     args = parse_args([])
     assert args.uavs == ["uav1", "uav2", "uav3"]
     assert args.world == "grass_plane_color_boxes"
@@ -65,7 +68,7 @@ def test_world_summary_is_the_centroid_of_the_detectable_objects():
 def test_the_launch_configuration_carries_every_option():
     args = parse_args(
         ["--uavs", "a", "b", "--world", "test_2", "--rtf", "0.5", "--seed", "4", "--mrs-profile", "1.5"]
-        + ["--search-speed", "0.3", "--drone-fail", "b:12", "--search", "coverage"]
+        + ["--search-speed", "0.3", "--drone-fail", "b:12", "--search", "circle"]
     )
     launch_args, configs = launch_configuration(args)
     assert launch_args == {"uav_names": "[a,b]", "world": "test_2", "rtf": 0.5, "seed": "4", "mrs_profile": "1.5"}
@@ -75,9 +78,16 @@ def test_the_launch_configuration_carries_every_option():
     )
     assert configs["custom_config"] == (
         "team_config.yaml",
-        {"motion_optimizer": {"search_mode": "coverage", "search_circle": {"linear_speed": 0.3}}},
+        {"motion_optimizer": {"search_mode": "circle", "search_circle": {"linear_speed": 0.3}}},
     )
-    assert parse_args([]).search == "circle"
+
+
+def test_the_default_search_is_coverage_in_the_mission_the_config_and_the_node():
+    """Issue 14: coverage is the default; the mission, config/default.yaml and the node's own default agree."""
+    with open(os.path.join(PACKAGE_DIR, "config", "default.yaml")) as f:
+        config = yaml.safe_load(f)
+    node_default = next(p.default for p in MOTION_OPTIMIZER_PARAMS if p.name == "search_mode")
+    assert parse_args([]).search == config["motion_optimizer"]["search_mode"] == node_default == "coverage"
 
 
 @pytest.mark.parametrize(

@@ -118,7 +118,7 @@ PARAMS = (
     ),
     Param("search_circle/center", list, [0.0, 0.0], Rule(lambda c, _: _is_xy(c), "[x, y] in metres")),
     Param("search_circle/linear_speed", float, 0.222, nonnegative("[m/s]")),
-    Param("search_mode", str, "circle", one_of(SEARCH_MODES)),
+    Param("search_mode", str, "coverage", one_of(SEARCH_MODES)),
     Param("coverage/cell_size", float, 0.5, positive("[m] side of a coverage-map cell")),
     Param(
         "coverage/overlap",

@@ -45,8 +45,8 @@ def parse_args(argv):
     parser.add_argument(
         "--search",
         choices=("coverage", "circle"),
-        default="circle",
-        help="coverage: the cooperative coverage search; circle: the thesis' widening circle",
+        default="coverage",
+        help="coverage (default): the cooperative coverage search; circle: the thesis' widening circle",
     )
     parser.add_argument("--initial-search-radius", type=float, default=2.0)
     parser.add_argument("--search-step", type=float, default=2.0, help="[m] widening of the circle per lap")

@@ -1,5 +1,0 @@
-# The mission tests search at the speed of the thesis' field experiments (search_circle/omega delta 0.0444,
-# i.e. 0.444 m/s), twice the released default, to keep the test's simulated time short.
-motion_optimizer:
-  search_circle:
-    linear_speed: 0.444

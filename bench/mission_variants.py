@@ -28,7 +28,6 @@ from perception_formation.tools.bag import read_bag
 from perception_formation.tools.launcher import SystemLauncher
 from perception_formation.tools.metrics import SLOT_TOLERANCE_M
 
-
 #: the thesis' circle search, in which docs/control.md's closed-loop figures were measured (the mission's default
 #: is the coverage search)
 SEARCH = ["--search", "circle"]

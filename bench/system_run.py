@@ -132,6 +132,9 @@ class System:
         sim_config = os.path.join(workdir, "sim.yaml")
         with open(sim_config, "w") as handle:
             yaml.safe_dump(dict({"lockstep": rtf == 0.0}, **extra_sim_params), handle)
+        team_config = os.path.join(workdir, "team.yaml")
+        with open(team_config, "w") as handle:  # the circle search the figures were measured in (default: coverage)
+            yaml.safe_dump({"motion_optimizer": {"search_mode": "circle"}}, handle)
         self.cmd = [
             "roslaunch",
             "-p",
@@ -142,6 +145,7 @@ class System:
             "world:=%s" % world_file(n, workdir),
             "rtf:=%g" % rtf,
             "sim_config:=%s" % sim_config,
+            "custom_config:=%s" % team_config,
         ]
         self.log = open(os.path.join(workdir, "launch.log"), "w")
         self.process = None

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The default mission with sigma = 1 m localisation offsets between the drones, judged against ground truth.
+"""A mission with sigma = 1 m localisation offsets between the drones, judged against ground truth.
 
 Issue 12's targets: the centroid the drones fly around, taken into the true frame (each drone's estimate less its
 own localisation bias), within 0.3 m of the objects' true centroid; no duplicate objects in any drone's merged map;
@@ -17,7 +17,7 @@ import rostest
 
 from perception_formation.tools import mission_cli as mission
 
-WORLD = None  # from the .test file's args
+WORLD = SEARCH = None  # from the .test file's args: the world and the search mode
 
 #: the issue's targets at sigma = 1 m
 MAX_CENTROID_ERROR_M = 0.3
@@ -29,7 +29,7 @@ class MissionOffsetsTest(unittest.TestCase):
     def test_mission_meets_the_targets_against_ground_truth(self):
         uavs = rospy.get_param("/uav_names")
         out = tempfile.mkdtemp(prefix="pf_mission_offsets_%d_" % len(uavs))
-        code = mission.main(["--attach", "--search", "circle", "--uavs"] + uavs + ["--world", WORLD, "--out", out])
+        code = mission.main(["--attach", "--search", SEARCH, "--uavs"] + uavs + ["--world", WORLD, "--out", out])
         with open(os.path.join(out, "metrics.json")) as handle:
             metrics = json.load(handle)
         keys = (
@@ -67,5 +67,5 @@ class MissionOffsetsTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    WORLD = rospy.myargv()[1]
+    WORLD, SEARCH = rospy.myargv()[1:3]
     rostest.rosrun("perception_formation", "mission_offsets", MissionOffsetsTest)

@@ -13,12 +13,12 @@ from perception_formation.control.cost import ORIGINAL_WEIGHTS
 #: docs/control.md, one drone stepping to a slot 10 m away
 STEP = {
     "legacy_v2": dict(time_to_slot_s=5.53, peak_speed_mps=2.00, overshoot_m=0.00, formation_rms_m=0.054),
-    "irprop_plus": dict(time_to_slot_s=5.89, peak_speed_mps=2.00, overshoot_m=0.00, formation_rms_m=0.066),
+    "irprop_plus": dict(time_to_slot_s=5.88, peak_speed_mps=2.00, overshoot_m=0.00, formation_rms_m=0.067),
 }
 #: docs/control.md, three drones from the mission's search end, phase 0 of the lap
 FORMING_PHASE_0 = {
     "legacy_v2": dict(time_to_slot_s=2.48, peak_speed_mps=2.00, overshoot_m=0.00, min_separation_m=6.80),
-    "irprop_plus": dict(time_to_slot_s=2.90, peak_speed_mps=1.99, overshoot_m=0.00, min_separation_m=6.92),
+    "irprop_plus": dict(time_to_slot_s=2.91, peak_speed_mps=1.99, overshoot_m=0.00, min_separation_m=6.92),
 }
 
 

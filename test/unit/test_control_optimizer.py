@@ -1,12 +1,13 @@
 """FormationOptimizer (perception_formation.control.optimizer): the corrected iRPROP+ and the legacy_v2 quirks."""
 
+import copy
 import math
 
 import numpy as np
 import pytest
 
 from perception_formation.control.cost import ORIGINAL_WEIGHTS, CostWeights
-from perception_formation.control.optimizer import FormationOptimizer, LegacyV2Optimiser
+from perception_formation.control.optimizer import FormationOptimizer, LegacyV2Optimiser, _LowestCost
 
 
 def closed_loop(opt, start, neighbours, goal, ticks):
@@ -35,6 +36,33 @@ def test_irprop_plus_minimises_the_tick_cost():
     assert np.linalg.norm(cost(x)[1]) < 0.5
     for d in ((0.05, 0), (-0.05, 0), (0, 0.05), (0, -0.05)):
         assert cost(x)[0] <= cost(x + np.array(d))[0] + 1e-6
+
+
+def test_irprop_plus_returns_the_lowest_cost_point_of_the_tick_never_worse_than_its_start():
+    """iRPROP+ is not monotone; the tick returns the best point it evaluated, the last iterate included."""
+    rng = np.random.default_rng(3)
+    strictly_better = 0
+    for _ in range(200):
+        opt = FormationOptimizer()
+        own, goal = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        nbs = [tuple(rng.uniform(-4, 4, 2)) for _ in range(2)]
+        for _ in range(int(rng.integers(0, 4))):  # persisted step sizes of earlier ticks
+            own = np.array(opt.step(own, nbs, goal))
+        cost = opt.cost(own, nbs, goal)
+        last = copy.deepcopy(opt._rprop).minimize(cost, own, opt.iterations)
+        x = np.array(opt.step(own, nbs, goal))
+        assert cost(x)[0] <= cost(last)[0] + 1e-12
+        assert cost(x)[0] <= cost(own)[0] + 1e-12
+        strictly_better += cost(x)[0] < cost(last)[0] - 1e-9
+    assert strictly_better > 0  # the rule matters in some ticks
+
+
+def test_a_nan_cost_ranks_last():
+    calls = iter([float("nan"), 2.0, 1.0, float("nan")])
+    lowest = _LowestCost(lambda x: (next(calls), np.zeros(2)))
+    for x in ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)):
+        lowest(np.array(x))
+    np.testing.assert_allclose(lowest.x, [2.0, 0.0])
 
 
 def test_irprop_plus_stays_at_equilibrium_but_legacy_takes_the_forced_negative_step():

@@ -70,12 +70,36 @@ class FormationOptimizer:
         own = np.asarray(own, dtype=float).reshape(-1)[:2]
         goal = np.asarray(goal, dtype=float).reshape(-1)[:2]
         obs = np.asarray(neighbours, dtype=float).reshape(-1, 2)
+        cost = self.cost(own, obs, goal, observation)
         if self.variant == "legacy_v2":
             result = self._legacy.step(own, obs, goal, self.iterations)
         else:
-            result = self._rprop.minimize(self.cost(own, obs, goal, observation), own, self.iterations)
-        self.last_cost = self.cost(own, obs, goal, observation)
+            lowest = _LowestCost(cost)
+            lowest(self._rprop.minimize(lowest, own, self.iterations))
+            result = lowest.x
+        self.last_cost = cost
         return float(result[0]), float(result[1])
+
+
+class _LowestCost:
+    """A tick's cost that remembers the point of lowest cost it was evaluated at (ties: the later one).
+
+    iRPROP+ is not monotone: near the minimum it steps back and forth by its step sizes (at least delta_min), so
+    its last iterate can be worse than one it passed. The tick returns the best point evaluated, the last iterate
+    included (one evaluation more than the iterations); at worst that is the start, which is evaluated first.
+    """
+
+    def __init__(self, fun):
+        self.fun = fun
+        self.cost = math.inf
+        self.x = None
+
+    def __call__(self, x):
+        cost, grad = self.fun(x)
+        ranked = cost if cost == cost else math.inf  # a NaN cost ranks last
+        if self.x is None or ranked <= self.cost:
+            self.cost, self.x = ranked, np.array(x, dtype=float)
+        return cost, grad
 
 
 def _legacy_sign(value):

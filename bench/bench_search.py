@@ -17,6 +17,14 @@ for 3 drones; 9 m for 5, whose take-off centroid (-1.2, -2.4) lies 7.2 m from th
 A run without a search phase is counted in runs_n* but not in the means; its mission's last lines go to stderr.
 
 Set PF_BENCH_SEARCH_SEEDS to the number of seeds (default 5); PF_BENCH_SEARCH_TEAMS to e.g. "3" for one team.
+
+`bench_search.py --ros-free` flies the same missions without ROS in a few seconds (ros_free_mission), to compare
+changes of the coverage core before the whole missions: point-mass drones at first order behind their goal points
+(1 m/s at most, no safety filter or neighbour avoidance), summaries shared every 0.5 s, an object detected when it
+lies in a camera footprint as the coverage map marks it, and the mission's follow-up discs from the true positions
+of the objects detected. On the default world with the coverage code of e0c3dc0: 3 drones 54.2 s (ratio 1.56; the
+6 m region 19.4 s, follow-up discs 3.8, 5.0, 6.0, 7.2 m 9.0, 3.4, 5.0, 17.4 s), 5 drones 65.8 s (2.03), all 10
+detectable objects found by both.
 """
 
 import json
@@ -96,6 +104,70 @@ def run():
     return figures
 
 
+def ros_free_mission(n, radius=None, dt=0.2, limit_s=600.0):
+    """{figure: value} of one ROS-free coverage mission of n drones on the default world (see the docstring)."""
+    import numpy as np
+
+    from perception_formation.control.coverage_search import CoverageSearch
+    from perception_formation.sim.world import load_world
+    from perception_formation.tools.coverage_follow_up import FollowUpDiscs
+
+    world = load_world(os.path.join(os.path.dirname(HERE), "config", "worlds", "grass_plane_color_boxes.yaml"))
+    objects = np.array([o.position[:2] for o, _ in world.detectable_objects()])
+    footprint = default_footprint()
+    names = ["uav%d" % (k + 1) for k in range(n)]
+    pos = {u: np.array(world.spawn_for(k)[:2], dtype=float) for k, u in enumerate(names)}
+    team = {u: CoverageSearch(u, footprint, safety_area=world.safety_area, speed=SPEED) for u in names}
+    for u in names:
+        team[u].set_team(names)
+    found, t, t_all, covered, regions = np.zeros(len(objects), dtype=bool), 0.0, None, set(), []
+    follow = FollowUpDiscs(2.0, 10)  # the mission's --coverage-margin default and MAX_FOLLOW_UP_REGIONS
+    disc = (tuple(np.mean([pos[u] for u in names], axis=0)), SEARCH_RADIUS_M.get(n, 6.0) if radius is None else radius)
+    half = np.array([footprint.half_x, footprint.half_y]) - 0.3  # coverage/edge_margin
+    while disc is not None and t < limit_s:
+        for u in names:
+            team[u].set_region(*disc)
+        covered |= set(map(tuple, team[names[0]].region.cell_indices().tolist()))
+        t0, tick = t, 0
+        while not all(team[u].complete for u in names) and t < limit_s:
+            if tick % int(round(0.5 / dt)) == 0:
+                shared = {u: (team[u].map.summary(), team[u].epoch) for u in names}
+                for u in names:
+                    for other, (summary, epoch) in shared.items():
+                        if other != u:
+                            team[u].merge(summary)
+                            team[u].adopt_epoch(epoch)
+            for u in names:
+                team[u].mark((pos[u][0], pos[u][1], footprint.height), 0.0)
+                step = team[u].goal(pos[u], dt) - pos[u]
+                dist = float(np.linalg.norm(step))
+                if dist > 0:
+                    pos[u] = pos[u] + step * min(1.0, dt / dist)
+                found |= np.all(np.abs(objects - pos[u]) <= half, axis=1)
+            t, tick = t + dt, tick + 1
+            if t_all is None and found.all():
+                t_all = t
+        regions.append((round(disc[1], 2), round(t - t0, 1)))
+        known = objects[found]
+        centre = known.mean(axis=0) if len(known) else None
+        spread = float(np.max(np.linalg.norm(known - centre, axis=1))) if len(known) else 0.0
+        disc = follow.update(centre, spread, len(known)) if len(known) else None
+    area = len(covered) * team[names[0]].cell ** 2
+    bound = coverage_bound_s(area, n, 2.0 * footprint.half_y, SPEED)
+    return {
+        "drones": n,
+        "search_s": round(t, 1),
+        "ratio_to_bound": round(t / bound, 2),
+        "found": "%d/%d" % (int(found.sum()), len(objects)),
+        "time_to_all_detected_s": None if t_all is None else round(t_all, 1),
+        "regions_radius_s": regions,
+    }
+
+
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--ros-free"]:
+        for n in TEAMS:
+            print(ros_free_mission(n))
+        sys.exit(0)
     for key, value in run().items():
         print("%-28s %s" % (key, value))

@@ -7,6 +7,14 @@ consecutive cells whose sizes differ by at most one cell. Each part is then a ba
 are grid rows (plus at most one partial row), so its boustrophedon lanes are long and its neighbours meet it
 along one edge, not in a patchwork. Band k goes to the k-th name in sorted order.
 
+A partition along the lanes was tried and is not done: one boustrophedon route over all the cells (the lanes of
+coverage_path with the overlap's spacing) cut into N stretches of equal flight time, stretch k to the k-th name.
+In bench_search's ROS-free missions it took 79.8 s instead of 54.2 s with 3 drones (the 6 m region 27.8 s instead
+of 19.4 s: the route needs 4 lanes where the 3 bands need one each, and every stretch holds a turn between lanes
+at the search speed) and 65.0 s instead of 65.8 s with 5 drones (9 m region 36.6 s instead of 32.2 s), with one
+object not found; each drone flying its stretch from the nearer end: 75.6 s and 65.6 s. One lane per band is the
+fastest sweep where the bands are no taller than the strip: no turns, and the time is the longest band's lane.
+
 The result depends only on the cells to split and the set of names, so every drone that shares them computes the
 same parts. The search splits the region's cells not yet seen in the merged coverage map (control.coverage_search),
 so a new region that overlaps ground already seen, or the rest of the region when a drone is lost, is shared out

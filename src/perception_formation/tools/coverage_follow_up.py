@@ -8,6 +8,12 @@ the required disc lies within the one covered (within `tolerance`, the estimates
 `margin` of a known one unseen. Objects found inside the covered disc that do not widen the required one start no
 new disc (the search used to cover one more whenever a disc found anything new).
 
+Ending the search instead when the ground within `margin` of every known object is seen (and covering the disc
+around that ground still unseen when it holds less unseen ground than the required disc) was tried and is not
+done: in a ROS-free run of the default world with 3 drones it ended the search with 8 of the 10 objects known
+(38.6 s). The objects lie up to 3 m from their nearest neighbour, farther than the 2 m margin, so only the
+centroid's disc, reaching `margin` beyond the farthest object, takes them all in.
+
 Switching the drones to a grown disc as soon as a new object needs it, before the current one is complete, was
 tried and is not done: in the ROS-free three-drone run of the default world it took 56.2 s instead of 50.6 s (every
 switch is a new partition, and the drones leave their bands half swept), with five drones 56.2 s against 56.6 s.

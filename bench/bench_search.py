@@ -104,8 +104,9 @@ def run():
     return figures
 
 
-def ros_free_mission(n, radius=None, dt=0.2, limit_s=600.0):
-    """{figure: value} of one ROS-free coverage mission of n drones on the default world (see the docstring)."""
+def ros_free_mission(n, radius=None, seed=None, dt=0.2, limit_s=600.0):
+    """{figure: value} of one ROS-free coverage mission of n drones on the default world (see the docstring); with
+    a `seed`, the take-off points are moved by up to 0.5 m (uniform in x and y) to vary the missions."""
     import numpy as np
 
     from perception_formation.control.coverage_search import CoverageSearch
@@ -117,6 +118,9 @@ def ros_free_mission(n, radius=None, dt=0.2, limit_s=600.0):
     footprint = default_footprint()
     names = ["uav%d" % (k + 1) for k in range(n)]
     pos = {u: np.array(world.spawn_for(k)[:2], dtype=float) for k, u in enumerate(names)}
+    if seed is not None:
+        rng = np.random.default_rng(seed)
+        pos = {u: p + rng.uniform(-0.5, 0.5, 2) for u, p in pos.items()}
     team = {u: CoverageSearch(u, footprint, safety_area=world.safety_area, speed=SPEED) for u in names}
     for u in names:
         team[u].set_team(names)
@@ -165,9 +169,11 @@ def ros_free_mission(n, radius=None, dt=0.2, limit_s=600.0):
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--ros-free"]:
+    if sys.argv[1:2] == ["--ros-free"]:
         for n in TEAMS:
             print(ros_free_mission(n))
+            for seed in range(int(sys.argv[2]) if len(sys.argv) > 2 else 0):
+                print("  seed %d" % seed, ros_free_mission(n, seed=seed))
         sys.exit(0)
     for key, value in run().items():
         print("%-28s %s" % (key, value))

@@ -24,7 +24,13 @@ changes of the coverage core before the whole missions: point-mass drones at fir
 lies in a camera footprint as the coverage map marks it, and the mission's follow-up discs from the true positions
 of the objects detected. On the default world with the coverage code of e0c3dc0: 3 drones 54.2 s (ratio 1.56; the
 6 m region 19.4 s, follow-up discs 3.8, 5.0, 6.0, 7.2 m 9.0, 3.4, 5.0, 17.4 s), 5 drones 65.8 s (2.03), all 10
-detectable objects found by both.
+detectable objects found by both. `--ros-free 20` adds 20 missions per team whose take-off points are moved by up to
+0.5 m: over those 21 missions, 3 drones 53.5 s on average (at most 65.8 s), ratio 1.60 (at most 1.87), and in 6 of
+the 21 one object was never found (the search ended when a follow-up disc found nothing new); 5 drones 60.8 s
+(66.2), ratio 1.89 (2.05), one object missed in 1 of 21. The objects lie up to 3 m from their nearest neighbour,
+farther than the follow-up discs' 2 m margin (the mission's --coverage-margin): with 2.5 m no object was missed
+in the 42 missions (3 drones 62.9 s, ratio 1.68; 5 drones 62.3 s, 1.84), with 3 m neither (70.8 s, 1.76; 63.7 s,
+1.81).
 """
 
 import json

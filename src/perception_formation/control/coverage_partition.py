@@ -14,6 +14,11 @@ of 19.4 s: the route needs 4 lanes where the 3 bands need one each, and every st
 at the search speed) and 65.0 s instead of 65.8 s with 5 drones (9 m region 36.6 s instead of 32.2 s), with one
 object not found; each drone flying its stretch from the nearer end: 75.6 s and 65.6 s. One lane per band is the
 fastest sweep where the bands are no taller than the strip: no turns, and the time is the longest band's lane.
+Bands of whole rows whose longest sweep time is the least (a dynamic programme over the row cuts; with 5 drones on
+the 9 m disc the equal-area bottom and top bands need two lanes, 55 s of sweep against 33 s for the middle ones,
+yet the region is complete in 32 s, the neighbours' strips and clean-up taking the rest) were tried too and are not
+done: over bench_search's 21 ROS-free missions per team (`--ros-free 20`) 51.8 s instead of 53.5 s with 3 drones,
+62.1 s instead of 60.8 s with 5, an object missed in 0 and 4 missions instead of 6 and 1.
 
 The result depends only on the cells to split and the set of names, so every drone that shares them computes the
 same parts. The search splits the region's cells not yet seen in the merged coverage map (control.coverage_search),

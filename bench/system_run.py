@@ -355,6 +355,9 @@ def measure(args):
             "control_ticks_per_sim_s": sum(ref1[u] - ref0[u] for u in system.uavs) / (sim * args.uavs),
             "pipeline_latency_ms": counters.pipeline_latency_ms(),
         }
+        if args.trace:
+            with open(args.trace, "w") as handle:
+                json.dump({"images": counters.images, "stages": counters.trace}, handle)
         if outputs:
             result["stages"] = {}
             for name, path in outputs.items():
@@ -385,6 +388,7 @@ def main(argv):
         help="0: free-running with lockstep cameras (the benchmark); > 0: clock paced at this real-time factor, "
         "without lockstep, so that two commits are compared at the same message rates whatever the machine's load",
     )
+    parser.add_argument("--trace", help="JSON file for every drone's image stamps and pipeline messages")
     parser.add_argument("--sim-params", default="", help="JSON of extra stub_sim parameters")
     args = parser.parse_args(argv)
     print(json.dumps(measure(args)))

@@ -3,7 +3,9 @@
 Glue only: the algorithm is perception_formation.fusion.centroid_fusion.CentroidFusion. Own detections are fused
 as they arrive; the other drones' shared estimates (`/<other>/sens_fuse/estimate`, names from `uav_names`) are
 stored; a timer at `rate/publish` lets the filter follow the network, and publishes the estimate (shared), the
-formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. Input outside the bounds (parameter
+formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. An own frame that changes the estimate
+(the filter takes its measurement) publishes the estimate and the goal at once, so that an image reaches the
+formation without waiting for the timer (the pipeline latency, docs/performance.md). Input outside the bounds (parameter
 `input_bounds`, and `input/max_future`, `input/max_age`, `max_object_height`; see fusion.input_validation) is dropped
 with a throttled warning naming the topic and the field, before anything is built from it; the array lengths are
 checked first, so the work per message is bounded. A clock jump backwards resets everything. A neighbour whose
@@ -24,6 +26,7 @@ from perception_formation.fusion.centroid_fusion import DEFAULTS as FUSION_DEFAU
 from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, CentroidFusion, FusionConfig
 from perception_formation.fusion.clock_skew import ClockSkew
 from perception_formation.fusion.ellipsoid import confidence_scale
+from perception_formation.fusion.gating import REJECT
 from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
@@ -113,6 +116,17 @@ def estimate_from_msg(msg):
         for o in msg.objects
     ]
     return estimate, objects
+
+
+def stamp_of(seconds):
+    """The rospy.Time of a stamp in seconds, to the nearest nanosecond: rospy.Time.from_sec truncates, so an
+    estimate stamped from its measurement's to_sec() came out a nanosecond before it and did not count as carrying
+    it; rounded, to_sec() gives the same float back."""
+    secs = int(math.floor(seconds))
+    nsecs = int(round((seconds - secs) * 1e9))
+    if nsecs >= 1000000000:
+        secs, nsecs = secs + 1, nsecs - 1000000000
+    return rospy.Time(secs, nsecs)
 
 
 class SensFuse(Component):
@@ -230,7 +244,9 @@ class SensFuse(Component):
         with self.lock:
             self._check_clock()
             self.last_detections = detections
-            self.fusion.add_detections(detections, msg.header.stamp.to_sec())
+            result = self.fusion.add_detections(detections, msg.header.stamp.to_sec())
+            if result is not None and result != REJECT:
+                self._publish(rospy.Time.now())
 
     def on_estimate(self, msg, other):
         if not self.is_initialized:
@@ -270,17 +286,9 @@ class SensFuse(Component):
         with self.lock:
             self._check_clock()
             now_time = rospy.Time.now()
-            now = now_time.to_sec()
-            self.fusion.tick(now)
-            estimate = self.fusion.estimate()
-            goal = self.fusion.goal()
-            objects = self.fusion.shared_objects()
+            self.fusion.tick(now_time.to_sec())
+            estimate, goal = self._publish(now_time)
             detections = list(self.last_detections)
-            num_measurements = self.fusion.filter.num_measurements
-        ageing = estimate.valid and now - estimate.stamp > self.ageing_timeout
-        stamp = rospy.Time.from_sec(estimate.stamp) if estimate.valid else now_time
-        self.pub_estimate.publish(self._estimate_msg(estimate, objects, ageing, stamp, num_measurements))
-        self.pub_goal.publish(self._goal_msg(goal, ageing, stamp))
         if self.pub_markers.get_num_connections() > 0:
             self.pub_markers.publish(
                 mk.fusion_markers(
@@ -292,6 +300,20 @@ class SensFuse(Component):
                     [(position, covariance) for _, position, covariance in detections],
                 )
             )
+
+    def _publish(self, now_time):
+        """Publish the estimate and the goal, stamped with the newest measurement they rest on (now while not
+        valid); call with the lock held, so that the timer and an own frame publish in the order of their stamps.
+        Returns (estimate, goal) for the markers."""
+        estimate = self.fusion.estimate()
+        goal = self.fusion.goal()
+        ageing = estimate.valid and now_time.to_sec() - estimate.stamp > self.ageing_timeout
+        stamp = stamp_of(estimate.stamp) if estimate.valid else now_time
+        objects = self.fusion.shared_objects()
+        num_measurements = self.fusion.filter.num_measurements
+        self.pub_estimate.publish(self._estimate_msg(estimate, objects, ageing, stamp, num_measurements))
+        self.pub_goal.publish(self._goal_msg(goal, ageing, stamp))
+        return estimate, goal
 
     # -- messages ----------------------------------------------------------------------------------------------
     def _estimate_msg(self, e, objects, ageing, stamp, num_measurements):

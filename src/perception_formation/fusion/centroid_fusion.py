@@ -20,7 +20,7 @@ from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
 from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
 from perception_formation.fusion.map_alignment import MapAlignment
 from perception_formation.fusion.network_filter import INFORMATION, INTERSECTION, KALMAN, NetworkFilter, SharedEstimate
-from perception_formation.fusion.object_map import MapObject, ObjectMap, map_centroid, merge_maps
+from perception_formation.fusion.object_map import MapObject, ObjectMap, counterparts, map_centroid, merge_maps
 
 CENTROID_MEMORY = "centroid_memory"
 OBJECT_MAP = "object_map"
@@ -159,6 +159,7 @@ class CentroidFusion:
         )
         self.neighbour_objects = {}  # name -> (stamp, [MapObject]) as the neighbour sent them (its own frame)
         self.last_map_info = float("-inf")
+        self.map_behind_estimate = []  # object_map: the merged map of the last measurement the filter took
         self.rejected = 0
         self.rejected_airborne = 0  # detections too high above the ground to be an object lying on it
 
@@ -172,6 +173,7 @@ class CentroidFusion:
             self.alignment.clear()
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
+        self.map_behind_estimate = []
 
     def retune(self, config):
         """Apply a FusionConfig's in-flight tunables (gate, timeouts, noises, averaging) and keep the estimate, the
@@ -293,10 +295,27 @@ class CentroidFusion:
         if z is None:
             return None
         spread = spread_radius([o.position for o in merged], z)
-        result = self.filter.correct(z, cov + self.extra_noise * np.eye(3), newest, spread, len(merged))
+        grown_from = self._grown_from(merged)
+        result = self.filter.correct(z, cov + self.extra_noise * np.eye(3), newest, spread, len(merged), grown_from)
         if result == REJECT:
             self.rejected += 1
+        else:
+            self.map_behind_estimate = merged
         return result
+
+    def _grown_from(self, merged):
+        """When the merged map holds more objects than the one behind the estimate and each of those has its
+        counterpart in it: the centroid and covariance of the counterparts (what the measurement would be without
+        the added objects, for NetworkFilter.correct's grown_from); else None. While the map grows during the
+        search, each new object moves the centroid out of the gate, which used to reject confirm_count frames."""
+        behind = self.map_behind_estimate
+        if not behind or len(merged) <= len(behind):
+            return None
+        known = counterparts(merged, behind, self.config.gate_chi2)
+        if known is None:
+            return None
+        z, cov = map_centroid(known)
+        return z, cov + self.extra_noise * np.eye(3)
 
     # -- outputs ---------------------------------------------------------------------------------------------------
     def estimate(self):

@@ -31,7 +31,7 @@ unusable is rejected and the previous estimate kept, and an estimate found unusa
 
 import numpy as np
 
-from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT
+from perception_formation.fusion.gating import ACCEPT, JUMP, REJECT, mahalanobis_squared
 from perception_formation.fusion.input_validation import InputBounds
 from perception_formation.fusion.kalman import ConstantVelocityKF, H, symmetrise
 
@@ -196,9 +196,13 @@ class NetworkFilter:
         return (x, p) if self._usable(x, p) else None
 
     # -- own measurement -------------------------------------------------------------------------------------------
-    def correct(self, z, R, t, spread=0.0, num_objects=0):
+    def correct(self, z, R, t, spread=0.0, num_objects=0, grown_from=None):
         """Fuse the own measurement z (3,) of covariance R (3x3) taken at time t; returns what was done (REJECT also
-        for a measurement outside the input bounds and for an update that would leave the estimate unusable)."""
+        for a measurement outside the input bounds and for an update that would leave the estimate unusable).
+        grown_from: (z, R) of the part of the measurement made of the objects behind the estimate, when the caller's
+        map grew; if that part passes the gate, the centroid moved because objects were added, and the estimate
+        restarts at z (JUMP: the estimates from before leave the prediction) instead of waiting for the gate to
+        confirm the jump. If it does not, the known objects moved: z is gated as any measurement."""
         z = np.asarray(z, dtype=float).reshape(3)
         R = symmetrise(np.asarray(R, dtype=float).reshape(3, 3))
         self._reset_if_unusable()
@@ -216,16 +220,18 @@ class NetworkFilter:
             result = INITIALISED
         else:
             self.kf.x, self.kf.P = prior
-            decision = ACCEPT
-            if self.gate is not None:
+            restart = grown_from is not None and self._passes(*grown_from)
+            decision = JUMP if restart else ACCEPT
+            if self.gate is not None and not restart:
                 y, s = self.kf.innovation(z, R)
                 decision = self.gate.test(z, H.dot(self.kf.x), s, R)
             if decision == REJECT:
                 self.kf.x, self.kf.P = self._kept
                 return REJECT
             if decision == JUMP:
-                self._start_at(self.gate.streak_mean(), R, t)
-                self.gate.reset()
+                self._start_at(z if restart else self.gate.streak_mean(), R, t)
+                if self.gate is not None:
+                    self.gate.reset()
                 self.jump_stamp = t
                 result = JUMP
             else:
@@ -277,6 +283,14 @@ class NetworkFilter:
         self.stamp = float(t)
         self.valid = True
         return True
+
+    def _passes(self, z, R):
+        """The measurement z of covariance R lies within the gate of the prediction in kf (no gate: True); the
+        gate's streak is left as it is."""
+        if self.gate is None:
+            return True
+        _, s = self.kf.innovation(np.asarray(z, dtype=float), np.asarray(R, dtype=float))
+        return mahalanobis_squared(np.asarray(z, dtype=float) - H.dot(self.kf.x), s) <= self.gate.chi2
 
     def _usable(self, x, P):
         """Numerically usable, and the centroid within the position bounds."""

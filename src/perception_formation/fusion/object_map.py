@@ -13,6 +13,7 @@ the map holds at most `max_objects` tracks (new tracks beyond it are not started
 
 import numpy as np
 
+from perception_formation.fusion.gating import mahalanobis_squared
 from perception_formation.fusion.kalman import symmetrise
 
 #: default caps on the work per frame and per merge (a real world holds tens of objects)
@@ -256,6 +257,25 @@ def most_certain(objects, limit):
     if len(objects) <= limit:
         return objects
     return sorted(objects, key=lambda o: np.trace(o.covariance))[:limit]
+
+
+def counterparts(objects, earlier, gate_chi2):
+    """For each object of `earlier` its counterpart in `objects` (same colour, squared Mahalanobis distance with the
+    covariances added within the gate, each object of `objects` taken once, nearest pairs first), in the order of
+    `earlier`; None when an earlier object has none."""
+    pairs = []
+    for i, old in enumerate(earlier):
+        for k, new in enumerate(objects):
+            if new.color == old.color:
+                d2 = mahalanobis_squared(new.position - old.position, new.covariance + old.covariance)
+                if d2 <= gate_chi2:
+                    pairs.append((d2, i, k))
+    found, taken = {}, set()
+    for _, i, k in sorted(pairs):
+        if i not in found and k not in taken:
+            found[i] = objects[k]
+            taken.add(k)
+    return [found[i] for i in range(len(earlier))] if len(found) == len(earlier) else None
 
 
 def map_centroid(objects):

@@ -12,7 +12,9 @@ per-stage breakdown. Prints one JSON object on stdout. Run with the ROS interpre
 
 import argparse
 import json
+import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -395,6 +397,21 @@ def main(argv):
     parser.add_argument("--trace", help="JSON file for every drone's image stamps and pipeline messages")
     parser.add_argument("--sim-params", default="", help="JSON of extra stub_sim parameters")
     args = parser.parse_args(argv)
+    for option, value, ok, need in (
+        ("--uavs", args.uavs, args.uavs >= 1, ">= 1"),
+        ("--sim-seconds", args.sim_seconds, math.isfinite(args.sim_seconds) and args.sim_seconds > 0, "finite and > 0"),
+        ("--timeout", args.timeout, math.isfinite(args.timeout) and args.timeout > 0, "finite and > 0"),
+        ("--camera-rate", args.camera_rate, math.isfinite(args.camera_rate) and args.camera_rate > 0, "finite and > 0"),
+        ("--rate", args.rate, args.rate >= 1, ">= 1"),
+        ("--rtf", args.rtf, math.isfinite(args.rtf) and args.rtf >= 0, "finite and >= 0"),
+    ):
+        if not ok:
+            parser.error("%s must be %s, got %r" % (option, need, value))
+    if args.profile and shutil.which(args.py_spy) is None:
+        parser.error(
+            "--profile needs py-spy: %r is not an executable (make bench installs one into "
+            ".catkin_ws/tools-venv/bin/py-spy; pass --py-spy PATH)" % args.py_spy
+        )
     print(json.dumps(measure(args)))
     return 0
 

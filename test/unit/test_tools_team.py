@@ -111,6 +111,24 @@ def test_with_alignment_a_map_sharing_too_few_objects_cannot_agree():
     assert team.agreed_estimate() is None
 
 
+def test_an_unaligned_estimate_is_the_first_drones_only_while_a_map_cannot_be_aligned():
+    team = TeamView(["a", "b"], alignment=(0.7, 2, 6.0))
+    assert team.unaligned_estimate() is None  # no estimates yet
+    first = shifted_estimate((0.0, 0.0))
+    first.spread_radius = 2.5
+    team.on_estimate("a", first)
+    team.on_estimate("b", shifted_estimate((1.7, -2.5), objects=MAP[:1]))
+    assert team.agreed_estimate() is None
+    centre, spread = team.unaligned_estimate()
+    assert centre == pytest.approx((5.0, 5.0)) and spread == 2.5
+    team.on_estimate("b", shifted_estimate((1.7, -2.5)))  # now it shares enough objects: agreement, no guess
+    assert team.agreed_estimate() is not None and team.unaligned_estimate() is None
+    plain = TeamView(["a", "b"])  # one common frame: nothing to align, never a guess
+    plain.on_estimate("a", shifted_estimate((0.0, 0.0)))
+    plain.on_estimate("b", shifted_estimate((1.7, -2.5), objects=MAP[:1]))
+    assert plain.unaligned_estimate() is None
+
+
 def test_spread_radius_is_the_largest_valid_spread():
     team = TeamView(["a", "b", "c"])
     assert team.spread_radius() == 0.0

@@ -269,9 +269,21 @@ class Mission:
             self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
             return False
         follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS)
+        guessed = False
         while True:
             if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
-                return False
+                unaligned = None if guessed else self.team.unaligned_estimate()
+                if unaligned is None:
+                    return False
+                # Every object was seen by one drone only, so no map can be aligned to another: one disc around
+                # the first drone's centre, split anew, makes the drones see each other's objects.
+                guessed, self.result_reason = True, ""
+                print("[mission] the drones' maps share too few objects to align them: one disc around", end=" ")
+                print("the first drone's estimate", flush=True)
+                disc = follow.update(unaligned[0], unaligned[1], 0)
+                if not self.cover(disc[0], disc[1], "the region around the objects (maps not aligned)"):
+                    return False
+                continue
             centre, known = self.team.agreed_estimate()
             disc = follow.update(centre, self.team.spread_radius(), known)
             if disc is None:

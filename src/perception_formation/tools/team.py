@@ -163,6 +163,20 @@ class TeamView:
             return None
         return centre, min(e.num_objects for e in estimates.values())
 
+    def unaligned_estimate(self):
+        """(centre [x, y], spread radius) of the first living drone's valid estimate in its own frame, when the drones'
+        maps are aligned (`alignment`) and some drone's map shares too few objects with it to tell its offset; else
+        None. Each drone's estimate then still counts its neighbours' objects where they lie in their own frames: an
+        approximate centre (within the offsets) of the objects all drones know, but no agreement."""
+        estimates = self.estimates()
+        if self.alignment is None or len(estimates) < len(self.alive()) or not estimates:
+            return None
+        if not all(e.valid for e in estimates.values()) or self._offsets(estimates) is not None:
+            return None
+        first = estimates[list(estimates)[0]]
+        spread = first.spread_radius if math.isfinite(first.spread_radius) else 0.0
+        return (first.position.x, first.position.y), spread
+
     def _offsets(self, estimates):
         """{uav: offset of its frame to the reference drone's (the first)}, zeros without alignment; None when a
         drone's map shares too few objects with the reference's to tell."""

@@ -52,10 +52,12 @@ def test_update_intersection_matches_the_per_step_inverse_search():
         z, r = rng.normal(0.0, 1.0, 3), random_spd(rng, 0.001)
         w_slow = per_step_inverse_weight(slow, r)
         w_fast = fast.update_intersection(z, r)
-        slow.apply_intersection(z, r, w_slow)
         assert abs(w_fast - w_slow) <= 1e-6
-        np.testing.assert_allclose(fast.x, slow.x, rtol=1e-6, atol=1e-9)
-        np.testing.assert_allclose(fast.P, slow.P, rtol=1e-6, atol=1e-9)  # P entries ~1e-3
+        # the update at the weight chosen: compared at the same weight, since the 1e-6 the weights may differ by
+        # moves the state by about as much relatively (1.2e-6 seen on one machine's BLAS)
+        slow.apply_intersection(z, r, w_fast)
+        np.testing.assert_allclose(fast.x, slow.x, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(fast.P, slow.P, rtol=1e-9, atol=1e-12)  # P entries ~1e-3
 
 
 def reference_pairs(m, detections):

@@ -18,9 +18,9 @@ from perception_formation.fusion.centroid_memory import CentroidMemory, frame_ce
 from perception_formation.fusion.formation_radius import FormationRadius, spread_radius
 from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
 from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
-from perception_formation.fusion.map_alignment import MapAlignment
 from perception_formation.fusion.network_filter import INFORMATION, INTERSECTION, KALMAN, NetworkFilter, SharedEstimate
 from perception_formation.fusion.object_map import MapObject, ObjectMap, counterparts, map_centroid, merge_maps
+from perception_formation.fusion.team_alignment import TeamAlignment
 
 CENTROID_MEMORY = "centroid_memory"
 OBJECT_MAP = "object_map"
@@ -147,12 +147,13 @@ class CentroidFusion:
         )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.alignment = (
-            MapAlignment(
-                config.align_inlier_radius,
-                config.align_min_shared,
-                config.align_max_offset,
-                config.align_max_step,
-                config.align_max_rotation,
+            TeamAlignment(
+                own_name,
+                inlier_radius=config.align_inlier_radius,
+                min_shared=config.align_min_shared,
+                max_offset=config.align_max_offset,
+                max_step=config.align_max_step,
+                max_rotation=config.align_max_rotation,
             )
             if config.alignment and config.mode == OBJECT_MAP
             else None
@@ -202,7 +203,9 @@ class CentroidFusion:
         confirmed = [o for o in objects if o.confirmed]
         if self.alignment is not None:
             own = [(o.color, o.position) for o in self.map.confirmed()]
-            transform = self.alignment.update(estimate.name, own, [(o.color, o.position) for o in confirmed])
+            maps = {n: [(o.color, o.position) for o in objects] for n, (_, objects) in self.neighbour_objects.items()}
+            maps[estimate.name] = [(o.color, o.position) for o in confirmed]
+            transform = self.alignment.update_team(estimate.name, own, maps, estimate.stamp)
             if not transform.is_identity():
                 x, P = _moved_state(transform, estimate.x, estimate.P)
                 estimate = SharedEstimate(

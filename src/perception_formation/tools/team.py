@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from perception_formation.fusion.map_alignment import estimate_offset
+from perception_formation.fusion.team_alignment import offsets_from, team_transforms
 
 #: [m] the drones' fused centroids agree when each lies within this of their mean.
 AGREEMENT_RADIUS_M = 0.3
@@ -179,7 +179,8 @@ class TeamView:
 
     def _offsets(self, estimates):
         """{uav: offset of its frame to the reference drone's (the first)}, zeros without alignment; None when a
-        drone's map shares too few objects with the reference's to tell."""
+        drone's map cannot be aligned to the reference's, directly or through the others' (fusion.team_alignment,
+        as SensFuse aligns them)."""
         names = list(estimates)
         if self.alignment is None:
             return {u: np.zeros(2) for u in names}
@@ -187,13 +188,10 @@ class TeamView:
         def confirmed(msg):
             return [(o.color, (o.position.x, o.position.y)) for o in msg.objects if o.confirmed]
 
-        reference = confirmed(estimates[names[0]])
-        offsets = {names[0]: np.zeros(2)}
-        for u in names[1:]:
-            offset, _ = estimate_offset(reference, confirmed(estimates[u]), *self.alignment)
-            if offset is None:
-                return None
-            offsets[u] = offset
+        chains = team_transforms({u: confirmed(estimates[u]) for u in names}, names[0], *self.alignment)
+        if any(u not in chains for u in names[1:]):
+            return None
+        offsets = dict(offsets_from(chains), **{names[0]: np.zeros(2)})
         with self.lock:
             self.frame_offsets = offsets
         return offsets

@@ -18,10 +18,10 @@ sens_fuse:
       max_rotation: 0.0         # [rad] largest rotation between two drones' frames: 0 for GPS (ENU) frames; a few
                                 # degrees (0.1) for frames started with different headings (docs/fusion.md)
 motion_optimizer:
-  search_mode: circle           # not the coverage search yet: with GPS offsets between the drones (sigma = 1 m)
-                                # each object is seen by one drone, no map can be aligned to another, and in
-                                # test/acceptance/mission_offsets_coverage.test the estimates did not agree. Every
-                                # drone flying the whole circle sees everything
+  search_mode: circle           # not the coverage search yet: with GPS offsets between the drones each object is
+                                # seen by one drone and no map can be aligned until the `mission` runner covers
+                                # another disc (test/acceptance/mission_offsets_coverage.test); the commander does
+                                # not. Every drone flying the whole circle sees everything
   safety_area:
     polygon: [[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]]
     min_z: 1.5

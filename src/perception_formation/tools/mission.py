@@ -43,6 +43,9 @@ LANDED_HEIGHT_M = 0.3
 #: [s] take-off and landing timeouts; how long the drones may take to agree again after a lap.
 TAKEOFF_TIMEOUT_S = LANDING_TIMEOUT_S = 60.0
 AGREEMENT_TIMEOUT_S = 15.0
+#: [s] after a disc, drones whose maps cannot be aligned for this long are not waited for: they hold still, so
+#: their maps cannot come to share objects
+UNALIGNED_SETTLE_S = 3.0
 #: --search coverage: at most this many discs around the known objects after the search region
 MAX_FOLLOW_UP_REGIONS = 10
 
@@ -187,6 +190,25 @@ class Mission:
         self.result_reason = failure_reason
         return False
 
+    def wait_for_agreement_or_unaligned(self):
+        """Wait until the drones agree (None) or, with map alignment on, until the maps have been impossible to
+        align for UNALIGNED_SETTLE_S (TeamView.unaligned_estimate: (centre, spread) of the first drone's estimate);
+        False on timeout."""
+        since = []
+
+        def settled():
+            if self.team.agreed_estimate() is not None:
+                return True
+            if self.team.unaligned_estimate() is None:
+                since.clear()
+                return False
+            since[:] = since or [self.now()]
+            return self.now() - since[0] >= UNALIGNED_SETTLE_S
+
+        if not self.wait_until(settled, AGREEMENT_TIMEOUT_S, "the drones to agree"):
+            return False
+        return None if self.team.agreed_estimate() is not None else self.team.unaligned_estimate()
+
     # -- phases ------------------------------------------------------------------------------------------------
     def takeoff(self):
         self.enter("takeoff")
@@ -273,19 +295,22 @@ class Mission:
         follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS)
         guessed = False
         while True:
-            if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
-                unaligned = None if guessed else self.team.unaligned_estimate()
-                if unaligned is None:
-                    return False
+            unaligned = None if guessed else self.wait_for_agreement_or_unaligned()
+            if unaligned is False:
+                self.result_reason = "the drones' estimates do not agree after the coverage"
+                return False
+            if unaligned is not None:
                 # Every object was seen by one drone only, so no map can be aligned to another: one disc around
                 # the first drone's centre, split anew, makes the drones see each other's objects.
-                guessed, self.result_reason = True, ""
+                guessed = True
                 print("[mission] the drones' maps share too few objects to align them: one disc around", end=" ")
                 print("the first drone's estimate", flush=True)
                 disc = follow.update(unaligned[0], unaligned[1], 0)
                 if not self.cover(disc[0], disc[1], "the region around the objects (maps not aligned)"):
                     return False
                 continue
+            if not self.wait_for_agreement("the drones' estimates do not agree after the coverage"):
+                return False
             centre, known = self.team.agreed_estimate()
             disc = follow.update(centre, self.team.spread_radius(), known)
             if disc is None:

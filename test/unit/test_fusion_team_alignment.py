@@ -96,8 +96,6 @@ def test_team_alignment_moves_by_bounded_steps_and_refreshes_the_neighbours_pair
     for name, truth in TRUE_INTO_UAV1.items():
         assert align.offset(name) == pytest.approx(truth, abs=0.1)
     assert align.shared["uav2"] == 3
-    align.forget("uav3")
-    assert all("uav3" not in pair for pair in align._pairwise)
 
 
 @pytest.mark.parametrize("refresh", [-1.0, float("nan"), float("inf")])

@@ -105,11 +105,6 @@ class TeamAlignment(MapAlignment):
         super().clear()
         self._pairwise, self._made = {}, {}
 
-    def forget(self, name):
-        """Drop every pairwise match of `name` (its map went away)."""
-        for pair in [p for p in self._pairwise if name in p]:
-            del self._pairwise[pair], self._made[pair]
-
     def update_team(self, name, own, neighbours, now):
         """`name`'s map arrived (in `neighbours`, {name: [(colour, position)]} of every neighbour's latest confirmed
         objects); returns `name`'s kept transform after the update."""

@@ -101,3 +101,26 @@ def test_counterparts_pair_each_earlier_object_with_one_of_its_colour_within_the
     assert counterparts(objects(("blue", (0.0, 0.0, 0.0)), ("red", (1.0, 0.0, 0.0))), earlier, 16.27) is None
     assert counterparts(objects(("red", (0.0, 0.0, 0.0)), ("red", (1.0, 0.9, 0.0))), earlier, 16.27) is None
     assert counterparts(objects(), [], 16.27) == []
+
+
+def test_a_map_whose_count_flickers_restarts_the_estimate_only_when_it_reaches_a_new_size():
+    """A neighbour's red object flickering between the own red one and 2.5 m off (an unaligned duplicate near the
+    merge gate, as in mission_offsets_coverage.test): the merged map holds 3, then 4, 3, 4... objects. Before the
+    rule, every 3 -> 4 restarted the estimate (20 restarts in 5 s here)."""
+    rng = np.random.RandomState(0)
+    fusion = CentroidFusion("uav1", ["uav1", "uav2"], FusionConfig(mode=OBJECT_MAP))
+    _, t = fly(fusion, [RED, BLUE], rng, 0.0, 2.0)
+    cov = 0.01**2 * np.eye(3)
+    purple = MapObject(1, "purple", np.array([2.0, 4.0, 0.0]), cov, 50, True)
+    near = [MapObject(0, "red", np.array([0.0, 0.0, 0.0]), cov, 50, True), purple]
+    far = [MapObject(0, "red", np.array([0.0, 2.5, 0.0]), cov, 50, True), purple]
+    results, counts = [], set()
+    for k in range(150):
+        t += FRAME
+        estimate = SharedEstimate("uav2", t, np.r_[2.0, 1.3, 0.0, 0.0, 0.0, 0.0], np.eye(6), True, 3.0, 2)
+        fusion.add_neighbour(estimate, near if (k // 4) % 2 == 0 else far)
+        results.append(fusion.add_detections(frame([RED, BLUE], rng), t))
+        counts.add(len(fusion.merged_map()))
+    assert counts == {3, 4}
+    assert results.count(JUMP) == 2  # 2 -> 3 and 3 -> 4 objects, the first time each
+    assert fusion.largest_map_behind == 4

@@ -161,6 +161,7 @@ class CentroidFusion:
         self.neighbour_objects = {}  # name -> (stamp, [MapObject]) as the neighbour sent them (its own frame)
         self.last_map_info = float("-inf")
         self.map_behind_estimate = []  # object_map: the merged map of the last measurement the filter took
+        self.largest_map_behind = 0  # object_map: the most objects a map the filter took held (since the last clear)
         self.rejected = 0
         self.rejected_airborne = 0  # detections too high above the ground to be an object lying on it
 
@@ -175,6 +176,7 @@ class CentroidFusion:
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
         self.map_behind_estimate = []
+        self.largest_map_behind = 0
 
     def retune(self, config):
         """Apply a FusionConfig's in-flight tunables (gate, timeouts, noises, averaging) and keep the estimate, the
@@ -304,15 +306,19 @@ class CentroidFusion:
             self.rejected += 1
         else:
             self.map_behind_estimate = merged
+            self.largest_map_behind = max(self.largest_map_behind, len(merged))
         return result
 
     def _grown_from(self, merged):
         """When the merged map holds more objects than the one behind the estimate and each of those has its
         counterpart in it: the centroid and covariance of the counterparts (what the measurement would be without
         the added objects, for NetworkFilter.correct's grown_from); else None. While the map grows during the
-        search, each new object moves the centroid out of the gate, which used to reject confirm_count frames."""
+        search, each new object moves the centroid out of the gate, which used to reject confirm_count frames. Only a
+        map larger than any the filter took counts: a merged map whose count flickers (two clusters near the merge
+        gate, e.g. an unaligned neighbour's duplicate) would otherwise restart the estimate at every flicker; it is
+        gated as before."""
         behind = self.map_behind_estimate
-        if not behind or len(merged) <= len(behind):
+        if not behind or len(merged) <= max(len(behind), self.largest_map_behind):
             return None
         known = counterparts(merged, behind, self.config.gate_chi2)
         if known is None:

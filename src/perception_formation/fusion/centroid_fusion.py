@@ -18,9 +18,9 @@ from perception_formation.fusion.centroid_memory import CentroidMemory, frame_ce
 from perception_formation.fusion.formation_radius import FormationRadius, spread_radius
 from perception_formation.fusion.gating import JUMP, REJECT, JumpConfirmingGate
 from perception_formation.fusion.map_alignment import DEFAULTS as ALIGNMENT_DEFAULTS
-from perception_formation.fusion.map_alignment import MapAlignment
 from perception_formation.fusion.network_filter import INFORMATION, INTERSECTION, KALMAN, NetworkFilter, SharedEstimate
 from perception_formation.fusion.object_map import MapObject, ObjectMap, counterparts, map_centroid, merge_maps
+from perception_formation.fusion.team_alignment import TeamAlignment
 
 CENTROID_MEMORY = "centroid_memory"
 OBJECT_MAP = "object_map"
@@ -147,12 +147,13 @@ class CentroidFusion:
         )
         self.radius = FormationRadius(config.min_radius, config.radius_scale)
         self.alignment = (
-            MapAlignment(
-                config.align_inlier_radius,
-                config.align_min_shared,
-                config.align_max_offset,
-                config.align_max_step,
-                config.align_max_rotation,
+            TeamAlignment(
+                own_name,
+                inlier_radius=config.align_inlier_radius,
+                min_shared=config.align_min_shared,
+                max_offset=config.align_max_offset,
+                max_step=config.align_max_step,
+                max_rotation=config.align_max_rotation,
             )
             if config.alignment and config.mode == OBJECT_MAP
             else None
@@ -160,6 +161,7 @@ class CentroidFusion:
         self.neighbour_objects = {}  # name -> (stamp, [MapObject]) as the neighbour sent them (its own frame)
         self.last_map_info = float("-inf")
         self.map_behind_estimate = []  # object_map: the merged map of the last measurement the filter took
+        self.largest_map_behind = 0  # object_map: the most objects a map the filter took held (since the last clear)
         self.rejected = 0
         self.rejected_airborne = 0  # detections too high above the ground to be an object lying on it
 
@@ -174,6 +176,7 @@ class CentroidFusion:
         self.neighbour_objects = {}
         self.last_map_info = float("-inf")
         self.map_behind_estimate = []
+        self.largest_map_behind = 0
 
     def retune(self, config):
         """Apply a FusionConfig's in-flight tunables (gate, timeouts, noises, averaging) and keep the estimate, the
@@ -202,7 +205,9 @@ class CentroidFusion:
         confirmed = [o for o in objects if o.confirmed]
         if self.alignment is not None:
             own = [(o.color, o.position) for o in self.map.confirmed()]
-            transform = self.alignment.update(estimate.name, own, [(o.color, o.position) for o in confirmed])
+            maps = {n: [(o.color, o.position) for o in objects] for n, (_, objects) in self.neighbour_objects.items()}
+            maps[estimate.name] = [(o.color, o.position) for o in confirmed]
+            transform = self.alignment.update_team(estimate.name, own, maps, estimate.stamp)
             if not transform.is_identity():
                 x, P = _moved_state(transform, estimate.x, estimate.P)
                 estimate = SharedEstimate(
@@ -301,15 +306,19 @@ class CentroidFusion:
             self.rejected += 1
         else:
             self.map_behind_estimate = merged
+            self.largest_map_behind = max(self.largest_map_behind, len(merged))
         return result
 
     def _grown_from(self, merged):
         """When the merged map holds more objects than the one behind the estimate and each of those has its
         counterpart in it: the centroid and covariance of the counterparts (what the measurement would be without
         the added objects, for NetworkFilter.correct's grown_from); else None. While the map grows during the
-        search, each new object moves the centroid out of the gate, which used to reject confirm_count frames."""
+        search, each new object moves the centroid out of the gate, which used to reject confirm_count frames. Only a
+        map larger than any the filter took counts: a merged map whose count flickers (two clusters near the merge
+        gate, e.g. an unaligned neighbour's duplicate) would otherwise restart the estimate at every flicker; it is
+        gated as before."""
         behind = self.map_behind_estimate
-        if not behind or len(merged) <= len(behind):
+        if not behind or len(merged) <= max(len(behind), self.largest_map_behind):
             return None
         known = counterparts(merged, behind, self.config.gate_chi2)
         if known is None:

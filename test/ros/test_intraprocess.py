@@ -29,6 +29,15 @@ NODE = textwrap.dedent(
     raw = []  # a subscriber of any type (Component.subscribe_bounded) gets the serialized bytes
     raw_pub = rospy.Publisher("/intra/raw", String, queue_size=10)
     raw_sub = rospy.Subscriber("/intra/raw", rospy.AnyMsg, raw.append, queue_size=10)
+    threads = {"sync": [], "queued": []}  # a synchronous subscriber beside a queued one on the same topic
+    sync_sub = rospy.Subscriber(
+        "/intra/sync", String, lambda m: threads["sync"].append((m.data, threading.get_ident())), queue_size=1
+    )
+    queued_sub = rospy.Subscriber(
+        "/intra/sync", String, lambda m: threads["queued"].append((m.data, threading.get_ident())), queue_size=1
+    )
+    intraprocess.synchronous(sync_sub)
+    sync_pub = rospy.Publisher("/intra/sync", String, queue_size=1)
     deadline = time.time() + 90
     while pub.impl.get_num_connections() < 1 and time.time() < deadline:  # the external echo
         time.sleep(0.05)
@@ -39,8 +48,10 @@ NODE = textwrap.dedent(
         pub.publish(msg)
         time.sleep(0.05)
     raw_pub.publish(String(data="as bytes"))
+    sync_pub.publish(String(data="s0"))
+    sync_seen_at_return = list(threads["sync"])
     deadline = time.time() + 5
-    while (len(got) < len(sent) or not late or not raw) and time.time() < deadline:
+    while (len(got) < len(sent) or not late or not raw or not threads["queued"]) and time.time() < deadline:
         time.sleep(0.05)
     print(json.dumps({
         "same_objects": len(got) == len(sent) and all(a is b for a, b in zip(got, sent)),
@@ -50,6 +61,10 @@ NODE = textwrap.dedent(
         "latched_same": bool(late) and late[0] is latched_msg,
         "callerid": got[0]._connection_header["callerid"] if got else None,
         "raw": String().deserialize(raw[0]._buff).data if raw else None,
+        "sync_in_publisher_thread": sync_seen_at_return == [("s0", threading.get_ident())],
+        "sync_once": len(threads["sync"]) == 1,
+        "queued_elsewhere": [d for d, _ in threads["queued"]] == ["s0"]
+        and threads["queued"][0][1] != threading.get_ident(),
     }))
     sys.stdout.flush()
     """
@@ -101,3 +116,6 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
     assert result["callerid"] == "/intra_node"
     assert result["raw"] == "as bytes"  # the mission's SensFuse got no detections when AnyMsg was skipped
     assert echoed.decode().count("data:") == 5
+    # a subscriber marked synchronous runs in the publisher's thread, once; the other one on its delivery thread
+    assert result["sync_in_publisher_thread"] and result["sync_once"], result
+    assert result["queued_elsewhere"], result

@@ -21,7 +21,7 @@ from perception_formation import mrs_profile
 from perception_formation.fusion.input_validation import InputBounds
 from perception_formation.params import REQUIRED, Param, ParamError, Rule, load, non_empty, one_of, refused
 
-__all__ = ["Component", "ParamError", "Throttle", "guarded", "run_standalone"]
+__all__ = ["Component", "NewestWorker", "ParamError", "Throttle", "guarded", "run_standalone"]
 
 #: [s] between two warnings of the same kind (per component and topic or callback)
 WARN_PERIOD = 5.0
@@ -93,6 +93,43 @@ def bounded_callback(msg_class, callback, max_items, drop):
         callback(msg_class().deserialize(any_msg._buff))
 
     return raw
+
+
+class NewestWorker:
+    """A thread that runs `work(*item)` on the newest item handed to it: an item handed while the previous one
+    is still being worked on replaces any that waits (a queue of one, the oldest dropped), so a slow consumer skips
+    stale frames and the thread that hands them over never waits for the work."""
+
+    def __init__(self, work, name):
+        self._work = work
+        self._cond = threading.Condition()
+        self._item = None
+        self._closed = False
+        self.dropped = 0
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def put(self, *item):
+        with self._cond:
+            if self._item is not None:
+                self.dropped += 1
+            self._item = item
+            self._cond.notify()
+
+    def close(self):
+        with self._cond:
+            self._closed = True
+            self._cond.notify()
+
+    def _run(self):
+        while True:
+            with self._cond:
+                while self._item is None and not self._closed:
+                    self._cond.wait()
+                if self._closed:
+                    return
+                item, self._item = self._item, None
+            self._work(*item)
 
 
 def publish_unless_shutting_down(publisher, message):

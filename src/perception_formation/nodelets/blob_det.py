@@ -2,11 +2,16 @@
 
 Glue only: the per-frame computation is perception_formation.perception.blob_locator. Colour and aligned depth
 images are paired with an approximate-time synchroniser; camera_info is cached when it arrives; the camera pose
-is looked up in tf at the image's stamp. One DetectionArray is published per frame (also when empty) stamped with
-the image time, and none while camera_info or tf is missing. Frames that cannot be trusted (encoding, size, data
-length, a stamp outside the window of now, non-finite pose) and camera_info that OpenCV would refuse are dropped
-with a throttled warning (bounds: parameter `input_bounds`, see fusion.input_validation); the stamp is checked
-before the tf lookup. Both callbacks are guarded: nothing raised in the synchroniser's callback escapes into it.
+is looked up in tf at the image's stamp. The pairing runs in the thread that delivers the images (in the nodelet
+manager: the camera's own, nodelets.intraprocess.synchronous) and hands each pair to one worker thread that keeps
+only the newest pair waiting, so a slow detector skips stale frames and never holds up the camera; that worker
+also runs the in-process subscribers of the detections (SensFuse, MotionOptimizer), so a slow fusion makes the
+detector skip frames too instead of queueing stale detections. One DetectionArray is published per frame (also
+when empty) stamped with the image time, and none while camera_info or tf is missing. Frames that cannot be
+trusted (encoding, size, data length, a stamp outside the window of now, non-finite pose) and camera_info that
+OpenCV would refuse are dropped with a throttled warning (bounds: parameter `input_bounds`, see
+fusion.input_validation); the stamp is checked before the tf lookup. Both callbacks are guarded: nothing raised
+in the frame worker's callback escapes into it.
 """
 
 import message_filters
@@ -16,8 +21,8 @@ import tf2_ros
 from sensor_msgs.msg import CameraInfo, Image
 
 from perception_formation.msg import Detection, DetectionArray
-from perception_formation.nodelets import inputs
-from perception_formation.nodelets.base import Component, ParamError
+from perception_formation.nodelets import inputs, intraprocess
+from perception_formation.nodelets.base import Component, NewestWorker, ParamError
 from perception_formation.nodelets.diagnostics import Diagnostics, Timed, Window, blob_det_report
 from perception_formation.nodelets.reconfigure import blob_det_server
 from perception_formation.params import Param, Rule, at_least, non_empty, nonnegative, positive, within
@@ -162,7 +167,10 @@ class BlobDet(Component):
         self.sub_image = message_filters.Subscriber(self.image_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sub_depth = message_filters.Subscriber(self.depth_topic, Image, queue_size=2, buff_size=_IMAGE_BUFF_SIZE)
         self.sync = message_filters.ApproximateTimeSynchronizer([self.sub_image, self.sub_depth], 10, self.sync_slop)
-        self.sync.registerCallback(self.guarded(self.on_rgbd, "RGB-D frame callback"))
+        self.worker = NewestWorker(self.guarded(self.on_rgbd, "RGB-D frame callback"), "%s frames" % self.name)
+        self.sync.registerCallback(self.worker.put)
+        for endpoint in (self.sub_info, self.sub_image.sub, self.sub_depth.sub, self.pub_detections):
+            intraprocess.synchronous(endpoint)
         self.diagnostic_frames = Window()  # frames and their processing times since the last diagnostics report
         self.diagnostics = Diagnostics(self, blob_det_report)
         self.reconfigure = blob_det_server(self, PARAMS, v)
@@ -195,6 +203,7 @@ class BlobDet(Component):
         return {key: v[key] for key in ("pixel_sigma", "depth_sigma0", "depth_sigma_k", "min_depth", "max_depth")}
 
     def shutdown(self):
+        self.worker.close()
         self.diagnostics.shutdown()
         self.reconfigure.shutdown()
         for sub in (self.sub_info, self.sub_image.sub, self.sub_depth.sub):
@@ -229,9 +238,19 @@ class BlobDet(Component):
         if not self.is_initialized:
             return
         with Timed(self.diagnostic_frames):
-            self._on_rgbd(rgb_msg, depth_msg)
+            frame = self._on_rgbd(rgb_msg, depth_msg)
+        if frame is not None:  # outside the timing: the in-process subscribers run in this thread
+            self._publish(rgb_msg, *frame)
+
+    def _publish(self, rgb_msg, msg, color, blobs):
+        self.pub_detections.publish(msg)
+        if self.pub_debug.get_num_connections() > 0:
+            bgr = to_bgr(color, rgb_msg.encoding)
+            bgr = self.locator.detector.draw(bgr.copy() if bgr is color else bgr, blobs)
+            self.pub_debug.publish(bgr_image_msg(rgb_msg.header, bgr))
 
     def _on_rgbd(self, rgb_msg, depth_msg):
+        """(detections message, colour array, blobs) of one frame, or None (dropped, or nothing to publish)."""
         with self.lock:
             camera, info_frame = self.camera, self.camera_frame
             self.frames_seen += 1
@@ -271,14 +290,9 @@ class BlobDet(Component):
             )
             return
         try:
-            msg, color, blobs = process_frame(
+            return process_frame(
                 self.locator, camera, rgb_msg, depth_msg, tf, self.world_frame, self.uav_name, camera_frame
             )
         except ValueError as err:
             self.drop(self.image_topic, err)
-            return
-        self.pub_detections.publish(msg)
-        if self.pub_debug.get_num_connections() > 0:
-            bgr = to_bgr(color, rgb_msg.encoding)
-            bgr = self.locator.detector.draw(bgr.copy() if bgr is color else bgr, blobs)
-            self.pub_debug.publish(bgr_image_msg(rgb_msg.header, bgr))
+            return None

@@ -7,6 +7,12 @@ same object to the process's own subscribers of that topic, each on its own deli
 subscriber's queue_size (oldest dropped), as rospy's per-connection threads do; subscribers in other processes
 still get it over TCPROS, and the process no longer opens TCP connections to itself.
 
+`synchronous()` skips the delivery thread where a component says that is safe: a marked subscriber (a callback
+that only stores or pairs the message, never blocks) is called in the publisher's thread, and a marked publisher
+(one publishing from a thread of its own that may wait for its subscribers, e.g. BlobDet's frame worker) calls all
+its in-process subscribers in its thread. Waking a delivery thread costs the publisher more than such a callback:
+a futex wake-up that, on a busy machine, often leaves the publisher descheduled while it holds the GIL.
+
 The contract is that of a C++ nodelet's ConstPtr: a published message is not changed afterwards, and a received
 message is not changed by its receiver (several components may hold the same object).
 """
@@ -45,7 +51,8 @@ class _LocalLink:
         self.thread.start()
 
     def push(self, message, callback=None):
-        """Queue `message` for every callback of the topic, or only for `callback` (cb, cb_args)."""
+        """Queue `message` for every callback of the topic not marked synchronous, or only for `callback`
+        (cb, cb_args)."""
         with self.cond:
             self.queue.append((message, callback))
             self.cond.notify()
@@ -59,9 +66,36 @@ class _LocalLink:
                     return
                 message, callback = self.queue.popleft()
             if callback is None:
-                self.impl.receive_callback([message], self.connection)
+                _invoke(self.impl, message, self.connection, synchronous=False)
             else:
                 self.impl._invoke_callback(message, *callback)
+
+
+def _is_synchronous(impl, cb):
+    return any(cb is marked for marked in getattr(impl, "_pf_synchronous", ()))
+
+
+def _invoke(impl, message, connection, synchronous):
+    """Call the topic's callbacks that are (not) marked synchronous, as rospy's receive_callback calls them all."""
+    called = False
+    for cb, cb_args in impl.callbacks:
+        if _is_synchronous(impl, cb) == synchronous:
+            if not called and impl.statistics_logger:
+                impl.statistics_logger.callback(message, connection.callerid_pub, connection.stat_bytes)
+            called = True
+            impl._invoke_callback(message, cb, cb_args)
+
+
+def synchronous(endpoint):
+    """A rospy.Subscriber: in-process publishers call its callback in their own thread (messages from other
+    processes still arrive in rospy's receive thread). A rospy.Publisher: it calls every in-process subscriber
+    of its topic in the publishing thread."""
+    impl = endpoint.impl
+    with _lock:
+        if isinstance(endpoint, rospy.Publisher):
+            impl._pf_in_thread = True
+        else:
+            impl._pf_synchronous = tuple(getattr(impl, "_pf_synchronous", ())) + (endpoint.callback,)
 
 
 def _link(impl):
@@ -114,8 +148,16 @@ def deliver(publisher_impl, message):
         return
     _stamp_header(message, publisher_impl.resolved_name, publisher_impl.is_latch)
     local = _for(impl, message)
-    if local is not None:
+    if local is None:
+        return
+    if getattr(publisher_impl, "_pf_in_thread", False):
+        impl.receive_callback([local], _LocalConnection())
+        return
+    callbacks = impl.callbacks
+    if not all(_is_synchronous(impl, cb) for cb, _ in callbacks):
         _link(impl).push(local)
+    if any(_is_synchronous(impl, cb) for cb, _ in callbacks):
+        _invoke(impl, local, _LocalConnection(), synchronous=True)
 
 
 def install():

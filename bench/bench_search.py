@@ -22,15 +22,14 @@ Set PF_BENCH_SEARCH_SEEDS to the number of seeds (default 5); PF_BENCH_SEARCH_TE
 changes of the coverage core before the whole missions: point-mass drones at first order behind their goal points
 (1 m/s at most, no safety filter or neighbour avoidance), summaries shared every 0.5 s, an object detected when it
 lies in a camera footprint as the coverage map marks it, and the mission's follow-up discs from the true positions
-of the objects detected. On the default world with the coverage code of e0c3dc0: 3 drones 54.2 s (ratio 1.56; the
-6 m region 19.4 s, follow-up discs 3.8, 5.0, 6.0, 7.2 m 9.0, 3.4, 5.0, 17.4 s), 5 drones 65.8 s (2.03), all 10
-detectable objects found by both. `--ros-free 20` adds 20 missions per team whose take-off points are moved by up to
-0.5 m: over those 21 missions, 3 drones 53.5 s on average (at most 65.8 s), ratio 1.60 (at most 1.87), and in 6 of
-the 21 one object was never found (the search ended when a follow-up disc found nothing new); 5 drones 60.8 s
-(66.2), ratio 1.89 (2.05), one object missed in 1 of 21. The objects lie up to 3 m from their nearest neighbour,
-farther than the follow-up discs' 2 m margin (the mission's --coverage-margin): with 2.5 m no object was missed
-in the 42 missions (3 drones 62.9 s, ratio 1.68; 5 drones 62.3 s, 1.84), with 3 m neither (70.8 s, 1.76; 63.7 s,
-1.81).
+of the objects detected. `--ros-free 20` adds 20 missions per team whose take-off points are moved by up to 0.5 m.
+With the region's 99 % as the only completion rule (the coverage code of e0c3dc0): 3 drones 54.2 s (ratio 1.56),
+5 drones 65.8 s (2.03); over the 21 missions 3 drones 53.5 s on average (at most 65.8 s), ratio 1.60, one object
+never found in 6 of the 21, 5 drones 60.8 s, 1.89, one missed in 1 of 21 (at the rim of the last follow-up disc).
+With the completion over the region's fresh ground too and whole cells beyond the region (control.coverage_search;
+2026-12-24 00:26 UTC): 3 drones 56.2 s (1.62; the 6 m region 19.4 s, follow-up discs 3.8, 5.1, 6.0, 7.2 m 9.4,
+4.6, 5.0, 17.8 s), 5 drones 65.4 s (2.02); over the 21 missions 3 drones 68.7 s (at most 78.6 s), ratio 1.97,
+5 drones 65.2 s (71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`).
 """
 
 import json

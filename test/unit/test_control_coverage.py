@@ -202,6 +202,24 @@ def test_map_keeps_the_ground_seen_around_the_region_for_the_next_region():
         CoverageMap(region, pad=-1)
 
 
+def test_map_marks_the_ground_beyond_the_region_in_whole_cells_only():
+    region = CoverageRegion.from_polygon([[0, 0], [2, 0], [2, 2], [0, 2]], 0.5)  # cells 0..3 x 0..3
+    m = CoverageMap(region, pad=4)
+    # the rectangle reaches x 0.3 .. 3.7: in the region every cell whose centre it holds (x 0.25 is out), beyond it
+    # only the cells wholly in it (x 2 .. 3.5: three columns; x 3.5 .. 4 holds its centre 3.75 out anyway)
+    m.mark((2.0, 1.0), 0.0, 1.7, 0.75, whole_outside=True)
+    cols = sorted(set((np.argwhere(m.seen)[:, 0] + m.i0).tolist()))
+    assert cols == [1, 2, 3, 4, 5, 6]
+    m2 = CoverageMap(region, pad=4)
+    m2.mark((2.0, 1.2), 0.0, 1.7, 0.75, whole_outside=True)  # y 0.45 .. 1.95: in the region rows 1..3 by centre
+    rows_in = sorted(set((np.argwhere(m2.seen & m2._in_region)[:, 1] + m2.j0).tolist()))
+    rows_out = sorted(set((np.argwhere(m2.seen & ~m2._in_region)[:, 1] + m2.j0).tolist()))
+    assert rows_in == [1, 2, 3] and rows_out == [1, 2]  # beyond it the rows wholly in y 0.45 .. 1.95 only
+    m3 = CoverageMap(region, pad=4)
+    m3.mark((2.0, 1.2), 0.0, 1.7, 0.75)
+    assert int(m3.seen.sum()) > int(m2.seen.sum())  # the centres' rule (the swept-area metric's) marks more
+
+
 # -- the search --------------------------------------------------------------------------------------------------
 def test_polyline_point_and_projection():
     line = Polyline([[0, 0], [4, 0], [4, 3]])
@@ -281,6 +299,22 @@ def test_complete_search_holds_and_bad_parameters_are_refused():
     for kwargs in ({"threshold": 0.0}, {"threshold": 1.5}, {"speed": 0.0}, {"cell": float("nan")}):
         with pytest.raises(ValueError):
             CoverageSearch("uav1", FOOTPRINT, **kwargs)
+
+
+def test_a_follow_up_region_is_complete_only_when_its_fresh_ground_reaches_the_threshold_too():
+    s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE)
+    s.set_region((0, 0), 6.0)
+    s.set_team(["uav1"])
+    s.map.seen[s.map._in_region] = True  # the first region seen wholly
+    assert s.complete and s.fresh_fraction == 1.0
+    s.set_region((0.5, 0), 6.0)  # a follow-up disc: a crescent of fresh ground at its rim, the rest seen
+    fresh = s.map.unseen_cells()
+    assert 0 < len(fresh) < 0.1 * s.region.cell_count
+    s.map.seen[tuple((fresh[1:] - [s.map.i0, s.map.j0]).T)] = True  # all but one fresh cell
+    assert s.fraction >= 0.99 and s.fresh_fraction < 0.99
+    assert not s.complete  # the region's 1 % would leave that cell, where the next object is expected, unseen
+    s.map.seen[tuple((fresh[:1] - [s.map.i0, s.map.j0]).T)] = True
+    assert s.complete
 
 
 def test_goal_waits_at_a_turn_for_the_drone_then_gives_up_after_the_corner_wait():

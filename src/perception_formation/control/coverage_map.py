@@ -53,18 +53,24 @@ class CoverageMap:
         ii, jj = np.meshgrid(np.arange(self.shape[0]), np.arange(self.shape[1]), indexing="ij")
         self._centres = np.stack([(ii + self.i0 + 0.5) * region.cell, (jj + self.j0 + 0.5) * region.cell], axis=2)
 
-    def mark(self, position, heading, half_x, half_y):
+    def mark(self, position, heading, half_x, half_y, whole_outside=False):
         """Mark the cells whose centres lie in the rectangle of half extents half_x, half_y along the body axes,
         centred at `position` (x, y) and turned by `heading` (in the whole box); the number of region cells newly
-        seen."""
+        seen. With `whole_outside`, a cell outside the region is marked only when it lies wholly in the rectangle:
+        that ground is seen at the footprint's edge only, and a cell whose centre was seen may hide an object in its
+        far half, in the next region (which may take it in) as well."""
         if not (half_x > 0 and half_y > 0):
             return 0
         p = np.asarray(position, dtype=float).reshape(-1)[:2]
         c, s = math.cos(heading), math.sin(heading)
         rel = self._centres - p
-        along = rel[..., 0] * c + rel[..., 1] * s
-        across = -rel[..., 0] * s + rel[..., 1] * c
-        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        along = np.abs(rel[..., 0] * c + rel[..., 1] * s)
+        across = np.abs(-rel[..., 0] * s + rel[..., 1] * c)
+        inside = (along <= half_x) & (across <= half_y)
+        if whole_outside:
+            inset = 0.5 * self.region.cell * (abs(c) + abs(s))  # half the cell's extent along either body axis
+            wholly = (along <= half_x - inset + 1e-9) & (across <= half_y - inset + 1e-9)
+            inside &= self._in_region | wholly
         new = int(np.sum(inside & ~self.seen & self._in_region))
         self.seen |= inside
         return new

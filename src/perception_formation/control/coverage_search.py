@@ -13,8 +13,18 @@ slowed by a neighbour or the safety filter does not lose its path, and at each t
 within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it would have to
 come back for (a drone that cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With
 its path done and its part not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region
-(what a slow or lost drone left). The search is complete when the merged coverage map reaches the threshold: the
+(what a slow or lost drone left). The search is complete when the merged coverage map reaches the threshold, both
+over the region and over the region's cells that were not yet seen when the region was set (its fresh ground): the
 drone then holds where it is.
+
+Why the second share: the cells still unseen when a region reaches the threshold lie at its rim (the lane ends
+meet the curved edge, the clean-up takes them last). A follow-up disc (tools/coverage_follow_up) is mostly ground
+seen before, and its fresh ground is a crescent at its rim, just where the next object is expected (the disc
+reaches the margin beyond the farthest known one): the region's 1 % was a large share of the crescent (4 of 446
+cells, 7 % of its 59 fresh ones, in a traced bench_search mission whose object lay 0.15 m inside the last
+disc's edge, never seen). For the first region both shares are the same. The camera's ground beyond the region is
+marked only in whole cells (CoverageMap.mark's whole_outside): it lies at the footprint's edge, and a cell whose
+centre was seen there hid an object from the next disc, which counted it seen.
 """
 
 import math
@@ -118,6 +128,7 @@ class CoverageSearch:
         self._region_spec = None
         self._hold = None
         self._part = None
+        self._fresh = np.zeros((0, 2), dtype=int)  # the region's cells not seen when it was set
         # the map keeps what the camera sees around the region's box as well (for the next region)
         self._pad = int(math.ceil(max(footprint.half_x, footprint.half_y) / self.cell))
 
@@ -140,6 +151,7 @@ class CoverageSearch:
         self.region, self.map, self._region_spec = region, CoverageMap(region, self._pad), spec
         if old is not None:
             self.map.merge(old.summary())
+        self._fresh = self.map.unseen_cells()
         self._new_plan()
         return True
 
@@ -171,8 +183,15 @@ class CoverageSearch:
         return 0.0 if self.map is None else self.map.fraction
 
     @property
+    def fresh_fraction(self):
+        """Share of the region's fresh ground (its cells not seen when it was set) seen since (1 without any)."""
+        if self.map is None or len(self._fresh) == 0:
+            return 1.0
+        return float(np.mean(self.map.is_seen(self._fresh)))
+
+    @property
     def complete(self):
-        return self.map is not None and self.map.fraction >= self.threshold
+        return self.map is not None and self.map.fraction >= self.threshold and self.fresh_fraction >= self.threshold
 
     def own_part(self):
         """(K, 2) global cell indices of the own part under the current plan: the share of the region's cells not
@@ -185,13 +204,14 @@ class CoverageSearch:
 
     # -- the tick ----------------------------------------------------------------------------------------------
     def mark(self, own, heading):
-        """Mark what the camera sees from `own` (x, y, z) at `heading`: the footprint at the height, less the margin."""
+        """Mark what the camera sees from `own` (x, y, z) at `heading`: the footprint at the height, less the margin
+        (beyond the region, whole cells only)."""
         if self.map is None or not own[2] > 0:
             return 0
         scale = own[2] / self.footprint.height
         half_x = self.footprint.half_x * scale - self.edge_margin
         half_y = self.footprint.half_y * scale - self.edge_margin
-        return self.map.mark(own[:2], heading, half_x, half_y)
+        return self.map.mark(own[:2], heading, half_x, half_y, whole_outside=True)
 
     def goal(self, own_xy, dt):
         """The goal point (x, y) for this tick; None before a region and a team are known."""

@@ -13,9 +13,9 @@ slowed by a neighbour or the safety filter does not lose its path, and at each t
 within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it would have to
 come back for (a drone that cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With
 its path done and its part not yet wholly seen, it flies to see the nearest unseen cell of its part, then of the
-region (what a slow or lost drone left): to the nearest point from which its camera sees the cell, not over it. The search is complete when the merged coverage map reaches the threshold, both
-over the region and over the region's cells that were not yet seen when the region was set (its fresh ground): the
-drone then holds where it is.
+region (what a slow or lost drone left): to the nearest point from which its camera sees the cell, not over it.
+The search is complete when the merged coverage map reaches the threshold, both over the region and over the
+region's cells that were not yet seen when the region was set (its fresh ground): the drone then holds where it is.
 
 Why the second share: the cells still unseen when a region reaches the threshold lie at its rim (the lane ends
 meet the curved edge, the clean-up takes them last). A follow-up disc (tools/coverage_follow_up) is mostly ground

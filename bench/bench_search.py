@@ -27,11 +27,9 @@ With the region's 99 % as the only completion rule (the coverage code of e0c3dc0
 5 drones 65.8 s (2.03); over the 21 missions 3 drones 53.5 s on average (at most 65.8 s), ratio 1.60, one object
 never found in 6 of the 21, 5 drones 60.8 s, 1.89, one missed in 1 of 21 (at the rim of the last follow-up disc).
 With the completion over the region's fresh ground too and whole cells beyond the region (control.coverage_search;
-2026-12-24 00:26 UTC): over the 21 missions 3 drones 68.7 s (at most 78.6 s), ratio 1.97, 5 drones 65.2 s
-(71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`). With the clean-up flying to
-the nearest point that sees the cell left as well (00:45 UTC): 3 drones 56.6 s (1.63; the 6 m region 19.4 s,
-follow-up discs 3.8, 5.1, 6.0, 7.2 m 9.4, 5.0, 5.4, 17.4 s), 5 drones 67.4 s (2.08); over the 21 missions 3 drones
-67.1 s (at most 75.4 s), ratio 1.92 (2.16), 5 drones 64.8 s (68.6 s), 2.00 (2.12), every object found in all 42.
+2026-12-24 00:26 UTC): 3 drones 56.2 s (1.62; the 6 m region 19.4 s, follow-up discs 3.8, 5.1, 6.0, 7.2 m 9.4,
+4.6, 5.0, 17.8 s), 5 drones 65.4 s (2.02); over the 21 missions 3 drones 68.7 s (at most 78.6 s), ratio 1.97,
+5 drones 65.2 s (71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`).
 """
 
 import json

@@ -1,6 +1,6 @@
 """bench_search's ROS-free coverage missions on the default world: every detectable object found, and the search
-against the coverage bound. 3 drones on the 6 m region: within issue 14's 2.0 (1.63 measured). 5 drones on the
-9 m region: 2.08 measured, above the issue's 2.0 (not met); its limit 2.1 only guards against a regression.
+against the coverage bound. 3 drones on the 6 m region: within issue 14's 2.0 (1.62 measured). 5 drones on the
+9 m region: 2.02 measured, above the issue's 2.0 (not met); its limit 2.1 only guards against a regression.
 Every object is found in each of the 21 missions per team size of `bench_search.py --ros-free 20` (take-off points
 moved by up to 0.5 m, seeds 0..19): with the region's 99 % alone one was missed in 6 of 21 and 1 of 21."""
 

@@ -317,22 +317,6 @@ def test_a_follow_up_region_is_complete_only_when_its_fresh_ground_reaches_the_t
     assert s.complete
 
 
-def test_clean_up_flies_to_where_the_camera_sees_the_cell_left_not_over_it():
-    from perception_formation.control.coverage_search import CLEANUP_INSET
-
-    s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE, lookahead=100.0)
-    s.set_region((0, 0), 6.0)
-    s.set_team(["uav1"])
-    s.map.seen[s.map._in_region] = True
-    cell = np.floor(np.array([5.3, 0.3]) / s.cell).astype(int)
-    s.map.seen[tuple(cell - [s.map.i0, s.map.j0])] = False  # the one cell left, centre (5.25, 0.25)
-    box = np.array([s.lanes.reach, 0.5 * s.lanes.width]) - CLEANUP_INSET
-    assert np.allclose(s._cleanup_goal(np.array([0.0, 0.0])), [5.25 - box[0], 0.0])
-    assert np.allclose(s._cleanup_goal(np.array([5.25 - box[0], 0.0])), [5.25, 0.25])  # there: over the cell
-    s.mark((5.25 - box[0], 0.0, 5.0), 0.0)
-    assert s.complete  # seen from there
-
-
 def test_goal_waits_at_a_turn_for_the_drone_then_gives_up_after_the_corner_wait():
     from perception_formation.control.coverage_search import CORNER_WAIT_S
 

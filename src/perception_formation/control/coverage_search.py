@@ -12,10 +12,10 @@ seen between two pieces of a lane). The goal point is held at most `lookahead` a
 slowed by a neighbour or the safety filter does not lose its path, and at each turn of the path until the drone is
 within `corner_tolerance` of it, so that it does not cut the corners at the lane ends, whose cells it would have to
 come back for (a drone that cannot get there, e.g. held by the safety filter, is let on after CORNER_WAIT_S). With
-its path done and its part not yet wholly seen, it flies to see the nearest unseen cell of its part, then of the
-region (what a slow or lost drone left): to the nearest point from which its camera sees the cell, not over it.
-The search is complete when the merged coverage map reaches the threshold, both over the region and over the
-region's cells that were not yet seen when the region was set (its fresh ground): the drone then holds where it is.
+its path done and its part not yet wholly seen, it flies to the nearest unseen cell of its part, then of the region
+(what a slow or lost drone left). The search is complete when the merged coverage map reaches the threshold, both
+over the region and over the region's cells that were not yet seen when the region was set (its fresh ground): the
+drone then holds where it is.
 
 Why the second share: the cells still unseen when a region reaches the threshold lie at its rim (the lane ends
 meet the curved edge, the clean-up takes them last). A follow-up disc (tools/coverage_follow_up) is mostly ground
@@ -38,8 +38,6 @@ from perception_formation.control.coverage_region import CoverageRegion
 
 #: [s] the goal point waits at most this long at a turn for the drone to come close
 CORNER_WAIT_S = 5.0
-#: [m] the clean-up flies to see a cell from this far inside the footprint's seen strip (odometry and tracking)
-CLEANUP_INSET = 0.5
 
 
 class Polyline:
@@ -261,9 +259,7 @@ class CoverageSearch:
         return bool(np.any((d[:, 0] <= half_x) & (d[:, 1] <= half_y)))
 
     def _cleanup_goal(self, own_xy):
-        """Towards the nearest unseen cell of the own part, else of the region, at most the lookahead away: to the
-        nearest point from which the camera sees it (CLEANUP_INSET inside the seen strip's reach and half width),
-        or to the cell itself from within that box (the footprint is smaller at a lower height or turned)."""
+        """Towards the nearest unseen cell of the own part, else of the region, at most the lookahead away."""
         candidates = self.own_part()
         candidates = candidates[~self.map.is_seen(candidates)]
         if len(candidates) == 0:
@@ -272,10 +268,6 @@ class CoverageSearch:
             return own_xy.copy()
         centres = self.region.centres(candidates)
         target = centres[int(np.argmin(np.sum((centres - own_xy) ** 2, axis=1)))]
-        box = np.maximum(np.array([self.lanes.reach, 0.5 * self.lanes.width]) - CLEANUP_INSET, 0.0)
-        near = target + np.clip(own_xy - target, -box, box)
-        if np.linalg.norm(near - own_xy) > CLEANUP_INSET * 0.1:
-            target = near
         d = target - own_xy
         dist = float(np.linalg.norm(d))
         return target if dist <= self.lookahead else own_xy + d * (self.lookahead / dist)

@@ -6,7 +6,6 @@ import pytest
 from perception_formation.fusion.map_alignment import (
     DEFAULTS,
     MapAlignment,
-    estimate_offset,
     estimate_transform,
     offset_bound,
 )
@@ -18,6 +17,12 @@ OBJECTS = [
     ("red", (5.0, 5.0, 0.0)),
     ("yellow", (-2.0, 3.0, 0.0)),
 ]
+
+
+def estimate_offset(own, neighbour, inlier_radius, min_shared, max_offset):
+    """Translation-only estimate_transform: (offset (2,), inliers) or (None, inliers)."""
+    transform, inliers = estimate_transform(own, neighbour, inlier_radius, min_shared, max_offset)
+    return (None if transform is None else transform.t), inliers
 
 
 def _shifted(objects, offset, noise=0.0, seed=0):

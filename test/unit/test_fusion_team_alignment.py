@@ -3,9 +3,10 @@ neighbour that shares no object with the own map is aligned through another's.""
 
 import numpy as np
 import pytest
+from test_fusion_map_alignment import estimate_offset
 
 from perception_formation.fusion.centroid_fusion import CentroidFusion, FusionConfig
-from perception_formation.fusion.map_alignment import Transform, estimate_offset
+from perception_formation.fusion.map_alignment import Transform
 from perception_formation.fusion.network_filter import SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.fusion.team_alignment import (

@@ -150,12 +150,6 @@ def estimate_transform(own, neighbour, inlier_radius, min_shared, max_offset, ma
     return _fit(a[partners[best][members]], b[members], inlier_radius, max_rotation), int(counts[best])
 
 
-def estimate_offset(own, neighbour, inlier_radius, min_shared, max_offset):
-    """Translation-only estimate_transform: (offset (2,), inliers) or (None, inliers)."""
-    transform, inliers = estimate_transform(own, neighbour, inlier_radius, min_shared, max_offset)
-    return (None if transform is None else transform.t), inliers
-
-
 class MapAlignment:
     """The kept transform of every neighbour's map (the identity until one is estimated), moved by bounded steps."""
 

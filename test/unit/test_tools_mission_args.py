@@ -44,7 +44,7 @@ def test_any_number_of_drones_and_the_fault_options():
     "argv",
     [
         ["--uavs", "a", "a"],
-        ["--rtf", "0"],
+        ["--rtf", "-1"],
         ["--camera-stop", "uav9:3"],
         ["--drone-fail", "uav1"],
         ["--false-positive", "uav7"],
@@ -80,6 +80,12 @@ def test_the_launch_configuration_carries_every_option():
         "team_config.yaml",
         {"motion_optimizer": {"search_mode": "circle", "search_circle": {"linear_speed": 0.3}}},
     )
+
+
+def test_rtf_zero_runs_the_simulator_free_running_with_lockstep_cameras():
+    launch_args, _ = launch_configuration(parse_args(["--rtf", "0"]))
+    assert launch_args["rtf"] == 0.0 and launch_args["lockstep"] == "true"
+    assert "lockstep" not in launch_configuration(parse_args(["--rtf", "1"]))[0]
 
 
 def test_the_default_search_is_coverage_in_the_mission_the_config_and_the_node():

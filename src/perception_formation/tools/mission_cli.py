@@ -34,7 +34,13 @@ def parse_args(argv):
     parser.add_argument("--uavs", nargs="+", default=["uav1", "uav2", "uav3"], help="drone names (any number)")
     parser.add_argument("--world", default="grass_plane_color_boxes", help="world name or YAML path")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--rtf", type=float, default=1.0, help="real-time factor of the simulation")
+    parser.add_argument(
+        "--rtf",
+        type=float,
+        default=1.0,
+        help="real-time factor of the simulation; 0: free-running, each camera frame in lockstep with its drone's "
+        "BlobDet (as fast as the machine allows, the same mission on a loaded machine)",
+    )
     parser.add_argument("--duration", type=float, default=600.0, help="maximum simulated mission time [s]")
     parser.add_argument(
         "--search-radius",
@@ -101,8 +107,8 @@ def parse_args(argv):
         parser.error("--coverage-margin must be > 0")
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
-    if not (args.rtf > 0 and math.isfinite(args.rtf)):
-        parser.error("--rtf must be > 0")
+    if not (args.rtf >= 0 and math.isfinite(args.rtf)):
+        parser.error("--rtf must be > 0, or 0 (free-running, lockstep cameras)")
     if args.search_radius < args.initial_search_radius or args.initial_search_radius < 1.0:
         parser.error("--search-radius must be >= --initial-search-radius >= 1")
     for option in ("localisation_offset", "localisation_drift", "localisation_heading"):
@@ -181,6 +187,8 @@ def launch_configuration(args):
         "seed": "%d" % args.seed,
         "mrs_profile": args.mrs_profile,
     }
+    if args.rtf == 0:
+        launch_args["lockstep"] = "true"
     configs = {
         "sim_config": ("sim_faults.yaml", dict(sim_fault_params(args), **sim_localisation_params(args))),
         "custom_config": (
@@ -228,7 +236,7 @@ def main(argv=None):
             "start",
             uavs=args.uavs,
             seed=rospy.get_param("/stub_sim/seed", args.seed),
-            rtf=args.rtf,
+            rtf=rospy.get_param("/stub_sim/real_time_factor", args.rtf),
             safety_distance=safety_distance,
             wall_time=time.time(),
             localisation=rospy.get_param("/stub_sim/localisation", sim_localisation_params(args)),

@@ -59,15 +59,24 @@ class SafetyArea:
         """True when (x, y) is inside the polygon (even-odd rule) or within `on_border` [m] of its border."""
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
-        p = np.array([x, y], dtype=float)
-        if self.distance_to_border_xy(x, y) <= on_border:
+        if _even_odd(np.array([[x, y]], dtype=float), self._a, self._b)[0]:
             return True
-        return bool(_even_odd(p[None, :], self._a, self._b)[0])
+        return self.distance_to_border_xy(x, y) <= on_border
 
     def contains(self, point):
         """True when the 3D point is inside the polygon and the height band."""
         x, y, z = (float(c) for c in point)
         return math.isfinite(z) and self.min_z <= z <= self.max_z and self.contains_xy(x, y)
+
+    def near_xy(self, points, margin):
+        """(K,) True where the finite (x, y) rows of `points` lie inside the polygon or within `margin` [m] of its
+        border: contains_xy or distance_to_border_xy <= margin, for many points at once."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        near = _even_odd(pts, self._a, self._b)
+        if not np.all(near):  # the distances only for the points outside: most lie inside
+            outside = ~near
+            near[outside] = _distances(pts[outside], self._a, self._b).min(axis=1) <= max(float(margin), 1e-9)
+        return near
 
     def distance_to_border_xy(self, x, y):
         """Horizontal distance [m] from (x, y) to the nearest polygon edge."""

@@ -212,13 +212,46 @@ class InputBounds:
         )
 
     def problem_of_objects(self, objects, field="objects"):
-        """`objects`: sequence of (colour, position (3,), covariance 3x3)."""
+        """`objects`: sequence of (colour, position (3,), covariance 3x3).
+
+        A neighbour's map arrives many times a second from every neighbour: the usual case, every object usable, is
+        decided for all objects at once (`_all_usable`); only a map that fails it is checked object by object, which
+        names the first problem."""
         problem = self.problem_of_count(len(objects), self.max_objects, field)
+        if problem is None and self._all_usable(objects):
+            return None
         for i, (color, position, covariance) in enumerate(objects):
             if problem is not None:
                 break
             problem = self.problem_of_object(color, position, covariance, "%s[%d]" % (field, i))
         return problem
+
+    def _all_usable(self, objects):
+        """True when every (colour, position, covariance) passes problem_of_object (the same bounds, batched); False
+        when any may not, or when the values do not stack into (K, 3) positions and (K, 3, 3) covariances."""
+        if not all(color for color, _, _ in objects):
+            return False
+        try:
+            p = np.array([position for _, position, _ in objects], dtype=float).reshape(len(objects), 3)
+            m = np.array([covariance for _, _, covariance in objects], dtype=float).reshape(len(objects), 3, 3)
+        except (TypeError, ValueError):
+            return False
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(m))):
+            return False
+        if np.max(np.abs(p), initial=0.0) > self.max_coordinate or np.max(np.abs(m), initial=0.0) > self.max_variance:
+            return False
+        area = self.safety_area
+        if area is not None:
+            margin = self.area_margin
+            if np.any(p[:, 2] < area.min_z - margin) or np.any(p[:, 2] > area.max_z + margin):
+                return False
+            if not np.all(area.near_xy(p[:, :2], margin)):
+                return False
+        mt = np.swapaxes(m, 1, 2)
+        if not np.all(np.abs(m - mt) <= 1e-12 + 1e-6 * np.abs(mt)):  # np.allclose(m, m.T, rtol=1e-6, atol=1e-12)
+            return False
+        eig = np.linalg.eigvalsh(0.5 * (m + mt))
+        return bool(np.all(eig[:, 0] >= self.min_variance) and np.all(eig[:, -1] <= self.max_variance))
 
     def problem_of_estimate(self, position, velocity, covariance, spread, num_objects, objects=(), stamp=0, now=None):
         """A neighbour's shared estimate: centroid, velocity, 6x6 covariance, spread, object count and map."""
@@ -276,6 +309,9 @@ class InputBounds:
                 None if camera_position is None else self.problem_of_position(camera_position, "camera_position"),
             )
         )
+        if problem is None and self._all_usable(detections):
+            if all(float(position[2]) <= self.max_object_height for _, position, _ in detections):
+                return None
         for i, (color, position, covariance) in enumerate(detections):
             if problem is not None:
                 break

@@ -26,8 +26,9 @@ def node(monkeypatch):
 
 
 def test_an_own_frame_the_filter_takes_is_published_at_once_with_its_stamp(node):
+    """The harness' last timer publish was at clock.t: a frame a period later publishes both at once."""
     component, clock, frame = node
-    clock.t += 0.033
+    clock.t += 1.0 / component.rate
     image = frame(clock.t)
     component.on_detections(image)
     (estimate,) = component.pub_estimate.messages
@@ -35,6 +36,19 @@ def test_an_own_frame_the_filter_takes_is_published_at_once_with_its_stamp(node)
     assert estimate.valid and goal.valid
     assert estimate.header.stamp == image.header.stamp and goal.header.stamp == image.header.stamp
     assert estimate.num_objects == goal.num_objects == 3
+
+
+def test_a_frame_soon_after_the_last_shared_estimate_publishes_only_the_goal(node):
+    component, clock, frame = node
+    clock.t += 0.033
+    image = frame(clock.t)
+    component.on_detections(image)
+    (goal,) = component.pub_goal.messages
+    assert goal.valid and goal.header.stamp == image.header.stamp
+    assert component.pub_estimate.messages == []
+    component.on_timer(None)
+    (estimate,) = component.pub_estimate.messages
+    assert estimate.header.stamp == image.header.stamp
 
 
 def test_a_frame_that_changes_nothing_waits_for_the_timer(node):
@@ -69,3 +83,21 @@ def test_stamp_of_keeps_the_nanoseconds_from_sec_loses():
     assert rospy.Time.from_sec(t.to_sec()) < t  # why stamp_of exists
     assert stamp_of(t.to_sec()) == t
     assert np.isclose(stamp_of(0.5).to_sec(), 0.5)
+
+
+def test_own_frames_share_the_estimate_at_most_at_the_publish_rate_and_the_goal_each_time(node):
+    """At 30 Hz of taken frames the goal follows every frame; the estimate, which goes to the other drones, leaves
+    once per timer period (rate/publish, 10 Hz)."""
+    component, clock, frame = node
+    period = 1.0 / component.rate
+    sent = []
+    for _ in range(30):
+        clock.t += 1.0 / 30.0
+        before = len(component.pub_estimate.messages)
+        component.on_detections(frame(clock.t))
+        if len(component.pub_estimate.messages) > before:
+            sent.append(clock.t)
+    assert len(component.pub_goal.messages) == 30
+    assert len(component.pub_estimate.messages) == len(sent) == 10
+    assert all(b - a >= period - 1e-6 for a, b in zip(sent, sent[1:]))
+    assert component.pub_estimate.messages[-1].header.stamp.to_sec() == pytest.approx(sent[-1], abs=1e-6)

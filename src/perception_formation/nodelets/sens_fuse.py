@@ -4,8 +4,10 @@ Glue only: the algorithm is perception_formation.fusion.centroid_fusion.Centroid
 as they arrive; the other drones' shared estimates (`/<other>/sens_fuse/estimate`, names from `uav_names`) are
 stored; a timer at `rate/publish` lets the filter follow the network, and publishes the estimate (shared), the
 formation goal (for the own MotionOptimizer) and RViz covariance ellipsoids. An own frame that changes the estimate
-(the filter takes its measurement) publishes the estimate and the goal at once, so that an image reaches the
-formation without waiting for the timer (the pipeline latency, docs/performance.md). Input outside the bounds (parameter
+(the filter takes its measurement) publishes the goal at once, so that an image reaches the formation without
+waiting for the timer (the pipeline latency, docs/performance.md); it publishes the shared estimate too when the
+last one is at least a timer period old, so the other drones get it at most at `rate/publish` (the field link
+carries 5 Hz: tmux/uav/nimbro.yaml), not once per camera frame. Input outside the bounds (parameter
 `input_bounds`, and `input/max_future`, `input/max_age`, `max_object_height`; see fusion.input_validation) is dropped
 with a throttled warning naming the topic and the field, before anything is built from it; the array lengths are
 checked first, so the work per message is bounded. A clock jump backwards resets everything. A neighbour whose
@@ -145,6 +147,7 @@ class SensFuse(Component):
         config = self.fusion_config(v)
         mode, averaging = config.mode, config.averaging
         self.rate = v["rate/publish"]
+        self.last_estimate_sent = -math.inf  # ROS time [s] of the last shared estimate
         self.marker_scale = confidence_scale(v["marker_confidence"])
         self.clock = ClockWatch(v["input/clock_jump"])
         self.clock_skew = ClockSkew(v["input/clock_ahead"])
@@ -246,7 +249,7 @@ class SensFuse(Component):
             self.last_detections = detections
             result = self.fusion.add_detections(detections, msg.header.stamp.to_sec())
             if result is not None and result != REJECT:
-                self._publish(rospy.Time.now())
+                self._publish(rospy.Time.now(), own_frame=True)
 
     def on_estimate(self, msg, other):
         if not self.is_initialized:
@@ -301,17 +304,20 @@ class SensFuse(Component):
                 )
             )
 
-    def _publish(self, now_time):
-        """Publish the estimate and the goal, stamped with the newest measurement they rest on (now while not
-        valid); call with the lock held, so that the timer and an own frame publish in the order of their stamps.
-        Returns (estimate, goal) for the markers."""
+    def _publish(self, now_time, own_frame=False):
+        """Publish the goal and the estimate, stamped with the newest measurement they rest on (now while not
+        valid); for an own frame the estimate only when the last one is a timer period old. Call with the lock held,
+        so that the timer and an own frame publish in the order of their stamps. Returns (estimate, goal) for the
+        markers."""
         estimate = self.fusion.estimate()
         goal = self.fusion.goal()
         ageing = estimate.valid and now_time.to_sec() - estimate.stamp > self.ageing_timeout
         stamp = stamp_of(estimate.stamp) if estimate.valid else now_time
-        objects = self.fusion.shared_objects()
-        num_measurements = self.fusion.filter.num_measurements
-        self.pub_estimate.publish(self._estimate_msg(estimate, objects, ageing, stamp, num_measurements))
+        now = now_time.to_sec()
+        if not own_frame or now - self.last_estimate_sent >= 1.0 / self.rate - 1e-6 or now < self.last_estimate_sent:
+            self.last_estimate_sent = now
+            objects, num_measurements = self.fusion.shared_objects(), self.fusion.filter.num_measurements
+            self.pub_estimate.publish(self._estimate_msg(estimate, objects, ageing, stamp, num_measurements))
         self.pub_goal.publish(self._goal_msg(goal, ageing, stamp))
         return estimate, goal
 

@@ -8,7 +8,8 @@ unit tests under Python 3.8 with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (w
 Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue
 targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
 a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
-Run with the ROS interpreter; `make test` does.
+The Python 3.8 stages and ruff run beside the unit and interface stages (a second core; they share no process,
+port or file with them); the rostests then run one at a time. Run with the ROS interpreter; `make test` does.
 """
 
 import argparse
@@ -17,6 +18,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 
 import tools_venv
@@ -35,16 +37,24 @@ def ros_env():
     return env
 
 
+_PRINT = threading.Lock()  # two stages run at once: each command's output is printed as one block
+
+
 def run(cmd, env=None, timeout=None):
-    print("$ " + " ".join(cmd), flush=True)
+    line = "$ " + " ".join(cmd)
+    line = line if len(line) < 300 else line[:300] + " ... (%d arguments)" % len(cmd)
+    with _PRINT:
+        print(line, flush=True)
     start = time.time()
     try:
         proc = subprocess.run(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
         output, code = proc.stdout.decode(errors="replace"), proc.returncode
     except subprocess.TimeoutExpired as err:
         output, code = (err.stdout or b"").decode(errors="replace") + "\nTIMEOUT after %ss" % timeout, 124
-    sys.stdout.write(output)
-    print("  (%.1f s, exit %d)" % (time.time() - start, code), flush=True)
+    with _PRINT:
+        print("---- output of %s" % line)
+        sys.stdout.write(output)
+        print("  (%.1f s, exit %d)" % (time.time() - start, code), flush=True)
     return code, output
 
 
@@ -134,30 +144,35 @@ def main():
     args = parser.parse_args()
     stages = args.only or ["unit", "ros", "integration", "rviz", "py38", "lint"]
     env = ros_env()
-    results = []
-
+    results = {}
+    # The Python 3.8 and lint stages share nothing with the unit and interface stages (no ROS, no ports, their own
+    # interpreter): they run beside them on a second core. Each stage's output is printed whole when it ends.
+    side = threading.Thread(target=lambda: results.update(side_stages(stages)), name="py38-and-lint", daemon=True)
+    side.start()
     if "unit" in stages:
         code, out = run(
             [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"],
             env=dict(env, PYTHONPATH=os.path.join(REPO, "src")),
         )
-        results.append(pytest_stage("unit (pytest, ROS interpreter)", code, out))
+        results["unit"] = [pytest_stage("unit (pytest, ROS interpreter)", code, out)]
 
     if "ros" in stages:
         code, out = run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"], env=env)
-        results.append(pytest_stage("ros interfaces (pytest)", code, out))
+        results["ros"] = [pytest_stage("ros interfaces (pytest)", code, out)]
+    side.join()
 
     for stage, timeout in (("integration", 900), ("acceptance", 1900)):
         if stage not in stages:
             continue
+        results[stage] = []
         for test_file in sorted(glob.glob(os.path.join(REPO, "test", stage, "*.test"))):
             name = os.path.basename(test_file)
             if args.pattern and args.pattern not in name:
                 continue
             code, out = run(["rostest", "--text", "perception_formation", name], env=env, timeout=timeout)
-            results.append(rostest_stage("rostest " + name, code, out))
+            results[stage].append(rostest_stage("rostest " + name, code, out))
     if "acceptance" not in stages and not args.only:
-        results.append(Stage("acceptance (test/acceptance, `make acceptance`)", absent=ACCEPTANCE_NOTE))
+        results["acceptance"] = [Stage("acceptance (test/acceptance, `make acceptance`)", absent=ACCEPTANCE_NOTE)]
 
     if "rviz" in stages:
         shot = os.path.join(REPO, "output", "test", "rviz_screenshot.png")
@@ -165,42 +180,58 @@ def main():
         code, out = run(
             [sys.executable, os.path.join(REPO, "tools", "rviz_screenshot.py"), "--out", shot], env=env, timeout=900
         )
-        results.append(
+        results["rviz"] = [
             Stage("rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO), int(code == 0), int(code != 0))
-        )
+        ]
 
-    if "py38" in stages:
-        code, out = run(["bash", os.path.join(REPO, "tools", "setup_py38.sh")], timeout=1200)
-        if code == 3:
-            results.append(Stage("python 3.8 (Ubuntu 20.04 libs)", absent="no Python 3.8 on this machine"))
-        elif code != 0:
-            results.append(Stage("python 3.8 venv set-up (could not create .venv38)", 0, 1))
-        else:
-            py38 = os.path.join(REPO, ".venv38", "bin", "python")
-            files = [
-                f
-                for f in glob.glob(os.path.join(REPO, "**", "*.py"), recursive=True)
-                if "/.catkin_ws/" not in f and "/.venv" not in f
-            ]
-            files += [f for f in glob.glob(os.path.join(REPO, "scripts", "*")) if os.path.isfile(f)]
-            code, out = run([py38, os.path.join(REPO, "tools", "py38_syntax_check.py")] + files)
-            results.append(
-                Stage("python 3.8 syntax of %d files" % len(files), len(files) if code == 0 else 0, int(code != 0))
-            )
-            unit_env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS", "PYTHON", "CMAKE"))}
-            unit_env["PYTHONPATH"] = os.path.join(REPO, "src")
-            unit_env["PYTHONDONTWRITEBYTECODE"] = "1"
-            code, out = run([py38, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"], env=unit_env)
-            results.append(pytest_stage("unit, python 3.8 + Ubuntu 20.04's numpy/OpenCV/scipy/mpl", code, out))
+    order = ("unit", "ros", "integration", "acceptance", "rviz", "py38", "lint")
+    return print_summary([stage for key in order for stage in results.get(key, ())])
 
-    if "lint" in stages:
-        ruff = tools_venv.executable("ruff")
-        code_check, _ = run([ruff, "check", "."])
-        code_format, _ = run([ruff, "format", "--check", "."])
-        passed = int(code_check == 0) + int(code_format == 0)
-        results.append(Stage("ruff check + format --check", passed, 2 - passed))
 
-    return print_summary(results)
+def side_stages(stages):
+    """{"py38": [...], "lint": [...]}: the stages that need neither ROS nor the built workspace's processes. A stage
+    that raises is a failed stage, never a missing one."""
+    results = {}
+    for key, name, stage in (("py38", "python 3.8", py38_stages), ("lint", "ruff", lint_stages)):
+        if key not in stages:
+            continue
+        try:
+            results[key] = stage()
+        except Exception as err:  # noqa: BLE001 - reported as the stage's failure in the summary
+            with _PRINT:
+                print("%s stage could not run: %r" % (name, err), flush=True)
+            results[key] = [Stage("%s (could not run: %s)" % (name, err), 0, 1)]
+    return results
+
+
+def lint_stages():
+    ruff = tools_venv.executable("ruff")
+    code_check, _ = run([ruff, "check", "."])
+    code_format, _ = run([ruff, "format", "--check", "."])
+    passed = int(code_check == 0) + int(code_format == 0)
+    return [Stage("ruff check + format --check", passed, 2 - passed)]
+
+
+def py38_stages():
+    code, out = run(["bash", os.path.join(REPO, "tools", "setup_py38.sh")], timeout=1200)
+    if code == 3:
+        return [Stage("python 3.8 (Ubuntu 20.04 libs)", absent="no Python 3.8 on this machine")]
+    if code != 0:
+        return [Stage("python 3.8 venv set-up (could not create .venv38)", 0, 1)]
+    py38 = os.path.join(REPO, ".venv38", "bin", "python")
+    files = [
+        f
+        for f in glob.glob(os.path.join(REPO, "**", "*.py"), recursive=True)
+        if "/.catkin_ws/" not in f and "/.venv" not in f
+    ]
+    files += [f for f in glob.glob(os.path.join(REPO, "scripts", "*")) if os.path.isfile(f)]
+    code, out = run([py38, os.path.join(REPO, "tools", "py38_syntax_check.py")] + files)
+    syntax = Stage("python 3.8 syntax of %d files" % len(files), len(files) if code == 0 else 0, int(code != 0))
+    unit_env = {k: v for k, v in os.environ.items() if not k.startswith(("ROS", "PYTHON", "CMAKE"))}
+    unit_env["PYTHONPATH"] = os.path.join(REPO, "src")
+    unit_env["PYTHONDONTWRITEBYTECODE"] = "1"
+    code, out = run([py38, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"], env=unit_env)
+    return [syntax, pytest_stage("unit, python 3.8 + Ubuntu 20.04's numpy/OpenCV/scipy/mpl", code, out)]
 
 
 if __name__ == "__main__":

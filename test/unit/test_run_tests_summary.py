@@ -50,3 +50,16 @@ def test_summary_closing_line_and_exit_status(capsys):
     assert run_tests.print_summary([run_tests.Stage("a", 5, 1)]) == 1
     assert run_tests.print_summary([run_tests.Stage("a", 0, 0, 3)]) == 1  # nothing ran
     assert capsys.readouterr().out.strip().splitlines()[-1] == "summary: 0 passed, 1 failed, 3 skipped"
+
+
+def test_a_side_stage_that_cannot_run_is_a_failed_stage_not_a_missing_one(monkeypatch):
+    """The Python 3.8 and lint stages run in a second thread: an exception there must still fail make test."""
+
+    def broken():
+        raise RuntimeError("no ruff")
+
+    monkeypatch.setattr(run_tests, "lint_stages", broken)
+    results = run_tests.side_stages(["lint"])
+    (stage,) = results["lint"]
+    assert stage.status == "FAILED" and "no ruff" in stage.name
+    assert run_tests.print_summary([stage]) == 1

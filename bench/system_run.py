@@ -5,7 +5,8 @@ Starts simulation.launch on a free port with real_time_factor 0 (as fast as the 
 lockstep with the drones' BlobDet (a frame waits until the drone answered the previous one), takes every drone
 off, switches them to search mode on the automatic circle, then measures a fixed simulated time: wall time, the
 CPU time (utime + stime from /proc/<pid>/stat) of every process, the frames answered, the control ticks and the
-pipeline latency per stage (image -> detection -> estimate -> goal -> reference, tools.metrics.pipeline_delays). With
+pipeline latency per stage (image -> detection -> goal -> reference, the shared estimate beside the goal;
+tools.metrics.pipeline_delays). With
 --profile DIR it also samples every stub_sim and manager process with py-spy during the window and writes the
 per-stage breakdown. Prints one JSON object on stdout. Run with the ROS interpreter from a sourced workspace.
 """

@@ -157,6 +157,22 @@ def test_pipeline_delays_follow_each_image_to_the_first_message_that_carries_it(
     assert lat["reference"]["count"] == 2 and lat["reference"]["p50"] == pytest.approx(150.0)
 
 
+def test_the_goal_follows_the_detection_not_the_shared_estimate():
+    # SensFuse publishes the goal of each frame at once and shares the estimate at most at 10 Hz: the estimate that
+    # carries the second image leaves 80 ms after its goal, and neither the goal nor the reference waits for it
+    images = [1.00, 1.033]
+    stages = {
+        "detection": ([1.00, 1.033], [1.02, 1.053]),
+        "estimate": ([1.00, 1.10], [1.03, 1.14]),
+        "goal": ([1.00, 1.033], [1.03, 1.063]),
+        "reference": ([1.033], [1.20]),
+    }
+    delays = metrics.pipeline_delays(images, stages)
+    assert delays["estimate"] == pytest.approx([0.03, 0.107])
+    assert delays["goal"] == pytest.approx([0.03, 0.03])
+    assert delays["reference"] == pytest.approx([0.2, 0.167])
+
+
 def test_pipeline_delays_leave_out_an_image_no_later_message_carries():
     # the estimate never catches up with the second image (its stamps stay at 1.0): that image is left out of
     # the estimate stage and every stage after it, not counted with a made-up delay

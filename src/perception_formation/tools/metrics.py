@@ -181,6 +181,9 @@ def percentiles_ms(seconds):
 
 #: the pipeline's stages after the image, in order
 PIPELINE_STAGES = ("detection", "estimate", "goal", "reference")
+#: the stage each one follows: SensFuse makes the goal from the detections and shares the estimate beside it (at
+#: most at its publish rate, nodelets/sens_fuse.py), so the goal does not wait for the estimate
+PIPELINE_FOLLOWS = {"detection": None, "estimate": "detection", "goal": "detection", "reference": "goal"}
 
 
 def pipeline_latency_ms(image_stamps, stages, max_scan=200):
@@ -194,26 +197,28 @@ def pipeline_delays(image_stamps, stages, max_scan=200):
     image_stamps: stamps [s] of the images whose detections held objects (the detection message carries the
     image's stamp); stages: {stage name: (stamps, receive times)} for "detection", "estimate", "goal" and
     "reference" (the recorded reference copy is stamped with its goal's stamp), each in receive order. An image
-    has reached a stage at the first message received after the image reached the previous stage whose stamp
-    is at least the image's: SensFuse stamps its estimate and goal with the newest measurement they rest on.
-    The figure of each stage is cumulative, from the image's stamp. An image not carried by a later message
-    within `max_scan` messages is left out of that stage and those after it. Returns {stage: array of delays}."""
+    has reached a stage at the first message received after the image reached the stage it follows
+    (PIPELINE_FOLLOWS: the estimate and the goal both follow the detection) whose stamp is at least the image's:
+    SensFuse stamps its estimate and goal with the newest measurement they rest on. The figure of each stage is
+    cumulative, from the image's stamp. An image not carried by a later message within `max_scan` messages is left
+    out of that stage and those that follow it. Returns {stage: array of delays}."""
     out = {}
-    reached = np.asarray(image_stamps, dtype=float).copy()  # receive time at the previous stage
-    images = reached.copy()
-    alive = np.isfinite(images) & (images > 0)
+    images = np.asarray(image_stamps, dtype=float).copy()
+    usable = np.isfinite(images) & (images > 0)
+    reached = {None: np.where(usable, images, np.nan)}  # stage -> receive time of each image there (NaN: never)
     for name in PIPELINE_STAGES:
         stamps, receive = (np.asarray(v, dtype=float) for v in stages[name])
+        before = reached[PIPELINE_FOLLOWS[name]]
         arrived = np.full(len(images), np.nan)
-        for i in np.flatnonzero(alive):
-            k = int(np.searchsorted(receive, reached[i], side="left"))
+        for i in np.flatnonzero(np.isfinite(before)):
+            k = int(np.searchsorted(receive, before[i], side="left"))
             for j in range(k, min(k + max_scan, len(receive))):
                 if stamps[j] >= images[i]:
                     arrived[i] = receive[j]
                     break
-        alive &= np.isfinite(arrived)
-        reached = np.where(alive, arrived, reached)
-        out[name] = arrived[alive] - images[alive]
+        reached[name] = arrived
+        carried = np.isfinite(arrived)
+        out[name] = arrived[carried] - images[carried]
     return out
 
 

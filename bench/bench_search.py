@@ -140,12 +140,14 @@ def ros_free_mission(n, radius=None, seed=None, dt=0.2, limit_s=600.0):
         t0, tick = t, 0
         while not all(team[u].complete for u in names) and t < limit_s:
             if tick % int(round(0.5 / dt)) == 0:
-                shared = {u: (team[u].map.summary(), team[u].epoch) for u in names}
+                shared = {u: (team[u].map.summary(), team[u].epoch, team[u].anchor) for u in names}
                 for u in names:
-                    for other, (summary, epoch) in shared.items():
+                    for other, (summary, epoch, anchor) in shared.items():
                         if other != u:
                             team[u].merge(summary)
                             team[u].adopt_epoch(epoch)
+                            if anchor is not None:
+                                team[u].set_anchor(other, *anchor)
             for u in names:
                 team[u].mark((pos[u][0], pos[u][1], footprint.height), 0.0)
                 step = team[u].goal(pos[u], dt) - pos[u]

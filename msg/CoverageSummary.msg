@@ -15,3 +15,7 @@ uint8[] seen                    # packed bits of the seen cells, (size_i * size_
 float64 coverage_fraction       # share of the region's cells seen, in [0, 1]
 float64 region_area             # [m^2] area of the search region (clipped to the safety area)
 bool complete                   # coverage_fraction reached the search's threshold
+bool anchored                   # the drone has an anchor (it has flown under a plan): the three fields below
+uint32 anchor_plan              # the plan the anchor is for: identity of its region and live team (the same on all)
+float64 anchor_x                # [m] where the drone was when it adopted that plan; the team assigns the parts to
+float64 anchor_y                # [m]   the drones by their anchors once it holds every live member's

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from perception_formation.control.coverage_map import CoverageMap, CoverageSummary
-from perception_formation.control.coverage_partition import part_masks, partition
+from perception_formation.control.coverage_partition import assign, bands, part_masks, partition
 from perception_formation.control.coverage_path import Footprint, LanePlan, boustrophedon, lanes, path_length
 from perception_formation.control.coverage_region import CoverageRegion, points_in_polygon
 from perception_formation.control.coverage_search import CoverageSearch, Polyline
@@ -91,6 +91,32 @@ def test_partition_parts_are_bands_in_name_order():
     tops = [parts[name][:, 1].max() for name in ("a", "b", "c")]
     bottoms = [parts[name][:, 1].min() for name in ("a", "b", "c")]
     assert tops[0] <= bottoms[1] and tops[1] <= bottoms[2]
+
+
+def test_assign_minimises_the_largest_cost_then_the_sum():
+    cost = np.array([[1.0, 9.0, 9.0], [2.0, 3.0, 8.0], [4.0, 2.5, 3.0]])
+    assert list(assign(cost)) == [0, 1, 2]  # largest 3.0; any other assignment has a larger one
+    cost = np.array([[5.0, 5.0], [1.0, 5.0]])
+    assert list(assign(cost)) == [1, 0]  # the largest is 5 either way: the least sum
+    assert list(assign(cost)) == list(assign(cost.copy()))
+
+
+def test_partition_by_cost_gives_each_drone_the_band_near_it_on_every_drone():
+    region = CoverageRegion.from_disc((-1.2, -2.4), 9.0, 0.5)
+    anchors = {"uav1": (0, 0), "uav2": (-6, 0), "uav3": (6, 0), "uav4": (0, -6), "uav5": (-6, -6)}
+
+    def cost(name, band):
+        return abs(anchors[name][1] - region.centres(band)[:, 1].mean())
+
+    parts = partition(region, anchors, cost=cost)
+    split = bands(region, 5)
+    assert sorted(map(len, parts.values())) == sorted(map(len, split))
+    bottom_two = {n for n in anchors if parts[n][:, 1].max() <= split[1][:, 1].max()}
+    assert bottom_two == {"uav4", "uav5"}  # the drones at y = -6 sweep the two lowest bands
+    unseen = region.cell_indices()[5:]  # another drone's cells to split differ a little: the same assignment
+    other = partition(region, list(reversed(list(anchors))), unseen, cost=cost)
+    for n in anchors:
+        assert abs(len(other[n]) - len(parts[n])) <= 1 and abs(other[n][:, 1].mean() - parts[n][:, 1].mean()) < 0.5
 
 
 @settings(max_examples=60, deadline=None)
@@ -248,6 +274,8 @@ def _fly(names, starts, center, radius, speed=0.444, dt=0.2, fail=None, max_spee
             for other in live:
                 if other != n:
                     search[n].merge(search[other].map.summary())
+                    if search[other].anchor is not None:
+                        search[n].set_anchor(other, *search[other].anchor)
         if all(search[n].complete for n in live):
             return t, search
         for n in live:
@@ -276,6 +304,75 @@ def test_a_lost_drones_part_is_covered_by_the_others():
         if n != "uav2":
             assert search[n].fraction >= 0.99 and search[n].names == ("uav1", "uav3", "uav4", "uav5")
             assert search[n].epoch == 3  # region, team, the team without uav2
+
+
+def _anchored_pair(own, names, anchors):
+    """Two CoverageSearch of `own` with the same region, team and anchors, each after its first goal."""
+    pair = [CoverageSearch(own, FOOTPRINT, safety_area=SQUARE) for _ in range(2)]
+    for s in pair:
+        s.set_region((-1.2, -2.4), 9.0)
+        s.set_team(names)
+        for name in names:
+            if name != own and name in anchors:
+                s.set_anchor(name, s.plan_key, anchors[name])
+        s.goal(anchors[own], 0.2)
+    return pair
+
+
+def test_identical_anchors_give_identical_plans_and_the_parts_go_by_where_the_drones_are():
+    names = ["uav1", "uav2", "uav3", "uav4", "uav5"]
+    anchors = {"uav1": (0.0, 0.0), "uav2": (-6.0, 0.0), "uav3": (6.0, 0.0), "uav4": (0.0, -6.0), "uav5": (-6.0, -6.0)}
+    parts = {}
+    for own in names:
+        a, b = _anchored_pair(own, names, anchors)
+        assert a.plan_anchors() == b.plan_anchors() == anchors and a.plan_key == b.plan_key
+        assert np.array_equal(a.own_part(), b.own_part()) and np.allclose(a.path.points, b.path.points)
+        parts[own] = a.own_part()
+    cells = np.vstack(list(parts.values()))
+    region = CoverageRegion.from_disc((-1.2, -2.4), 9.0, 0.5)
+    assert len(cells) == region.cell_count == len(set(map(tuple, cells.tolist())))  # every cell in one part
+    by_name = partition(region, names)  # name order sends uav1 at y = 0 to the lowest band, 9 m away
+    low = [n for n in names if parts[n][:, 1].max() <= by_name["uav2"][:, 1].max()]
+    assert sorted(low) == ["uav4", "uav5"]  # the drones at y = -6 take the two lowest bands
+
+
+def test_name_order_until_every_live_members_anchor_for_the_plan_is_known():
+    names = ["uav1", "uav2", "uav3"]
+    anchors = {"uav1": (0.0, 0.0), "uav2": (-6.0, 0.0), "uav3": (6.0, 0.0)}
+    s, _ = _anchored_pair("uav3", names, {"uav3": anchors["uav3"], "uav1": anchors["uav1"]})
+    region = CoverageRegion.from_disc((-1.2, -2.4), 9.0, 0.5)
+    assert s.anchor == (s.plan_key, (6.0, 0.0)) and s.plan_anchors() is None  # uav2's is missing
+    assert np.array_equal(s.own_part(), partition(region, names)["uav3"])
+    s.set_anchor("uav2", s.plan_key + 1, (-6.0, 0.0))  # an anchor for another plan does not count
+    s.goal((6.0, 0.0), 0.2)
+    assert s.plan_anchors() is None and np.array_equal(s.own_part(), partition(region, names)["uav3"])
+    s.set_anchor("uav2", s.plan_key, (-6.0, 0.0))
+    s.goal((6.0, 0.0), 0.2)  # all known: the part by the anchors, and a new path
+    t, _ = _anchored_pair("uav3", names, anchors)
+    assert s.plan_anchors() == anchors and np.array_equal(s.own_part(), t.own_part())
+    assert np.allclose(s.path.points[1:], t.path.points[1:])
+    key = s.plan_key
+    s.set_team(["uav1", "uav3"])  # a new plan: new key, own anchor renewed at the next goal, the others' wanted
+    assert s.plan_key != key and s.plan_anchors() is None
+    s.goal((5.0, 1.0), 0.2)
+    assert s.anchor == (s.plan_key, (5.0, 1.0))
+
+
+def test_a_follow_up_region_is_split_by_name_order_even_with_every_anchor_known():
+    names = ["uav1", "uav2"]
+    pair = [CoverageSearch(n, FOOTPRINT, safety_area=SQUARE) for n in names]
+    anchors = {"uav1": (0.0, 9.0), "uav2": (0.0, 0.0)}  # uav1 beyond the new ground, uav2 at the old centre
+    for s in pair:
+        s.set_team(names)
+        s.set_region((0.0, 0.0), 4.0)
+        s.map.seen[s.map._in_region] = True
+        s.set_region((0.0, 4.0), 4.0)  # the follow-up: its new ground is the top of the disc
+        for name, xy in anchors.items():
+            s.set_anchor(name, s.plan_key, xy)
+        s.goal(anchors[s.own_name], 0.2)
+        assert s.plan_anchors() == anchors
+    parts = {s.own_name: s.own_part() for s in pair}
+    assert parts["uav1"][:, 1].mean() < parts["uav2"][:, 1].mean()  # band 0 (the lowest) to the first name
 
 
 def test_identical_inputs_give_identical_plans():

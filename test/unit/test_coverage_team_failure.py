@@ -33,7 +33,7 @@ def _fly_team(fail_name, fail_time, limit=600.0):
     search = {n: CoverageSearch(n, FOOTPRINT, safety_area=AREA, speed=SPEED) for n in NAMES}
     pos = {n: np.array(p) for n, p in zip(NAMES, STARTS)}
     last_claim = {n: 0.0 for n in NAMES}
-    pending = {n: {} for n in NAMES}  # receiver -> {sender: (summary, epoch)}, as CoverageSharing keeps them
+    pending = {n: {} for n in NAMES}  # receiver -> {sender: (summary, epoch, anchor)}, as CoverageSharing keeps them
     still = {n: (None, 0.0) for n in NAMES}  # last goal, seconds it has not moved
     longest_still = 0.0
     for n in NAMES:
@@ -49,12 +49,15 @@ def _fly_team(fail_name, fail_time, limit=600.0):
                     continue
                 for receiver in NAMES:
                     if receiver != sender:
-                        pending[receiver][sender] = (search[sender].map.summary(), search[sender].epoch)
+                        summary = search[sender].map.summary()
+                        pending[receiver][sender] = (summary, search[sender].epoch, search[sender].anchor)
         for n in flying:  # the control tick: apply the summaries, the claims' live team, mark, goal
             cov = search[n]
-            for summary, epoch in pending[n].values():
+            for sender, (summary, epoch, anchor) in pending[n].items():
                 cov.merge(summary)
                 cov.adopt_epoch(epoch)
+                if anchor is not None:
+                    cov.set_anchor(sender, *anchor)
             pending[n] = {}
             cov.set_team([o for o in NAMES if o != n and t - last_claim[o] <= LOST_TIMEOUT] + [n])
             cov.mark((pos[n][0], pos[n][1], 5.0), 0.0)

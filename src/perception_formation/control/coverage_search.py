@@ -5,6 +5,21 @@ polygon, clipped to the safety area), its cells not yet seen in the merged cover
 the sorted names of the live team members (from their claims). The plan's epoch counts the changes of region or
 team; a drone adopts a neighbour's higher epoch, so the team shows one number per plan.
 
+In the search's first region the bands go to the drones by where they are. Each drone's anchor is its position at
+its first goal under a plan, fixed for that plan and shared with its map (CoverageSummary), keyed by the plan's
+identity (plan_key: the region and the team, the same number on every drone; the epoch is not, it counts each
+drone's own changes). Once a drone holds every live member's anchor for the plan, the bands go by the assignment
+whose longest time from an anchor to the end of its band's sweep is the least (control.coverage_partition); until
+then by name order, and the path is replanned only if the own band changes. Positions from claims would not do:
+they differ between observers by the messages' latency, and two drones taking the same band leave one unswept.
+Follow-up regions are split by name order: their new ground is a crescent at the rim, reached from wherever the
+drones ended. In bench_search's ROS-free missions (`--ros-free 50`, 51 missions per team, 2026-12-24 04:04 UTC):
+3 drones 67.6 s on average (ratio 1.94), 5 drones 63.2 s (1.96; the 9 m region 29.4 s instead of 32.1 s: by name
+order uav1 at y = 0 and uav5 at y = -6 crossed the region to the lowest and highest bands), against 68.2 s (1.96)
+and 65.4 s (2.02) by name order; with the anchors in the follow-ups as well (`--ros-free 20`) 69.3 s and 63.5 s.
+One five-drone mission of the 51 (seed 49) missed an object: pink_1 at (9, 10), 0.15 m inside the last disc's rim
+and on a cell corner, its cell counted seen (marked by its centre) though no footprint held the object.
+
 Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a
 goal point moving at the search speed; at the transit speed on the way from where the drone was to its first lane,
 and wherever the camera over the goal point would see no cell of the part left to see (e.g. across ground already
@@ -28,12 +43,13 @@ centre was seen there hid an object from the next disc, which counted it seen.
 """
 
 import math
+import zlib
 
 import numpy as np
 
 from perception_formation.control.coverage_map import CoverageMap
 from perception_formation.control.coverage_partition import partition
-from perception_formation.control.coverage_path import LanePlan, boustrophedon
+from perception_formation.control.coverage_path import LanePlan, boustrophedon, path_length
 from perception_formation.control.coverage_region import CoverageRegion
 
 #: [s] the goal point waits at most this long at a turn for the drone to come close
@@ -129,6 +145,10 @@ class CoverageSearch:
         self._hold = None
         self._part = None
         self._fresh = np.zeros((0, 2), dtype=int)  # the region's cells not seen when it was set
+        self._plan_cells = None  # the cells the plan splits (unseen at its first goal)
+        self._follow_up = False  # a region was set before the current one (the search's first region is not)
+        self._by_anchors = False  # the own part was assigned by the anchors (else by name order)
+        self._anchors = {}  # name -> (plan key, (x, y)): the last anchor each drone shared, the own one included
         # the map keeps what the camera sees around the region's box as well (for the next region)
         self._pad = int(math.ceil(max(footprint.half_x, footprint.half_y) / self.cell))
 
@@ -148,6 +168,7 @@ class CoverageSearch:
         else:
             region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
         old = self.map
+        self._follow_up = self.region is not None
         self.region, self.map, self._region_spec = region, CoverageMap(region, self._pad), spec
         if old is not None:
             self.map.merge(old.summary())
@@ -171,11 +192,38 @@ class CoverageSearch:
     def merge(self, summary):
         return 0 if self.map is None else self.map.merge(summary)
 
+    def set_anchor(self, name, plan_key, xy):
+        """A drone's anchor: where it was when it adopted the plan `plan_key` (it shares it with its map)."""
+        self._anchors[name] = (int(plan_key), (float(xy[0]), float(xy[1])))
+
+    @property
+    def plan_key(self):
+        """Identity of the plan's shared inputs (the region and the team), the same number on every drone."""
+        return zlib.crc32(repr((self._region_spec, self.names)).encode())
+
+    @property
+    def anchor(self):
+        """(plan key, (x, y)) of the own anchor; None before the first goal under a plan."""
+        return self._anchors.get(self.own_name)
+
+    def plan_anchors(self):
+        """{name: (x, y)} of every live member's anchor for the current plan; None while one is missing."""
+        key = self.plan_key
+        out = {}
+        for name in self.names:
+            held = self._anchors.get(name)
+            if held is None or held[0] != key:
+                return None
+            out[name] = held[1]
+        return out
+
     def _new_plan(self):
         self.epoch += 1
         self.path = None
         self._part = None
         self._hold = None
+        self._plan_cells = None
+        self._by_anchors = False
 
     # -- reading -----------------------------------------------------------------------------------------------
     @property
@@ -195,12 +243,26 @@ class CoverageSearch:
 
     def own_part(self):
         """(K, 2) global cell indices of the own part under the current plan: the share of the region's cells not
-        seen when the plan was made (the first goal under it)."""
+        seen when the plan was made (the first goal under it); bands by name order until every live member's anchor
+        for the plan is known, then by the anchors."""
         if self.region is None or not self.names:
             return np.zeros((0, 2), dtype=int)
         if self._part is None:
-            self._part = partition(self.region, self.names, self.map.unseen_cells())[self.own_name]
+            if self._plan_cells is None:
+                self._plan_cells = self.map.unseen_cells()
+            anchors = None if self._follow_up else self.plan_anchors()
+            cost = None if anchors is None else (lambda name, band: self._band_time(anchors[name], band))
+            self._part = partition(self.region, self.names, self._plan_cells, cost)[self.own_name]
+            self._by_anchors = anchors is not None
         return self._part
+
+    def _band_time(self, start, cells):
+        """[s] from `start` to the end of the band's sweep: the transit to its nearest start, then the path."""
+        waypoints = boustrophedon(cells, self.cell, self.lanes, start)
+        if len(waypoints) == 0:
+            return 0.0
+        transit = float(np.linalg.norm(waypoints[0] - np.asarray(start, dtype=float)))
+        return transit / self.transit_speed + path_length(waypoints) / self.speed
 
     # -- the tick ----------------------------------------------------------------------------------------------
     def mark(self, own, heading):
@@ -223,6 +285,12 @@ class CoverageSearch:
                 self._hold = own_xy.copy()
             return self._hold.copy()
         self._hold = None
+        if self.anchor is None or self.anchor[0] != self.plan_key:
+            self.set_anchor(self.own_name, self.plan_key, own_xy)
+        if not self._by_anchors and not self._follow_up and self.plan_anchors() is not None:
+            before, self._part = self._part, None  # the anchors are all known: the parts by where the drones were
+            if before is None or not np.array_equal(before, self.own_part()):
+                self.path = None
         if self.path is None:
             unseen = self.own_part()
             unseen = unseen[~self.map.is_seen(unseen)]

@@ -1,8 +1,9 @@
 """The coverage maps MotionOptimizer shares in coverage search mode (motion_optimizer/coverage, CoverageSummary).
 
 Each drone publishes its merged map at `coverage/summary_rate` and keeps the last good summary of every other drone;
-the control tick merges them into its own map and adopts the highest plan epoch (control.coverage_search). A
-summary of another cell size or with a malformed box is dropped with a throttled warning naming the field.
+the control tick merges them into its own map, adopts the highest plan epoch and takes the sender's anchor (where it
+was when it adopted its plan: the parts go to the drones by their anchors, control.coverage_search). A summary of
+another cell size or with a malformed box is dropped with a throttled warning naming the field.
 """
 
 import threading
@@ -23,7 +24,7 @@ class CoverageSharing:
         self.component = component
         self.coverage = coverage
         self.lock = threading.Lock()
-        self._pending = {}  # name -> (Summary, epoch)
+        self._pending = {}  # name -> (Summary, epoch, (plan key, x, y) or None)
         self.publisher = rospy.Publisher(component.private("coverage"), CoverageSummary, queue_size=1)
         self.subscribers = component.subscribe_to_others(
             "motion_optimizer/coverage", CoverageSummary, self.on_summary, max_items=MAX_SUMMARY_ITEMS
@@ -43,15 +44,18 @@ class CoverageSharing:
             self.component.drop(topic, problem)
             return
         with self.lock:
-            self._pending[name] = (summary, msg.epoch)
+            anchor = (msg.anchor_plan, msg.anchor_x, msg.anchor_y) if msg.anchored else None
+            self._pending[name] = (summary, msg.epoch, anchor)
 
     def apply(self):
         """Merge the summaries received since the last call (under the component's lock, in the control tick)."""
         with self.lock:
             pending, self._pending = self._pending, {}
-        for summary, epoch in pending.values():
+        for name, (summary, epoch, anchor) in pending.items():
             self.coverage.merge(summary)
             self.coverage.adopt_epoch(epoch)
+            if anchor is not None:
+                self.coverage.set_anchor(name, anchor[0], anchor[1:])
 
     def message(self):
         """The own CoverageSummary (under the component's lock); None before the region is known."""
@@ -71,6 +75,10 @@ class CoverageSharing:
         msg.coverage_fraction = cov.fraction
         msg.region_area = cov.region.area_m2
         msg.complete = cov.complete
+        anchor = cov.anchor
+        msg.anchored = anchor is not None
+        if anchor is not None:
+            msg.anchor_plan, (msg.anchor_x, msg.anchor_y) = anchor
         return msg
 
     def _on_timer(self, _event):

@@ -29,7 +29,10 @@ never found in 6 of the 21, 5 drones 60.8 s, 1.89, one missed in 1 of 21 (at the
 With the completion over the region's fresh ground too and whole cells beyond the region (control.coverage_search;
 2026-12-24 00:26 UTC): 3 drones 56.2 s (1.62; the 6 m region 19.4 s, follow-up discs 3.8, 5.1, 6.0, 7.2 m 9.4,
 4.6, 5.0, 17.8 s), 5 drones 65.4 s (2.02); over the 21 missions 3 drones 68.7 s (at most 78.6 s), ratio 1.97,
-5 drones 65.2 s (71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`).
+5 drones 65.2 s (71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`). With the first
+region's bands by the drones' anchors (shared with the summaries here every 0.5 s; 2026-12-24 04:04 UTC): 3 drones
+56.2 s (1.62), 5 drones 58.8 s (1.82; the 9 m region 27.8 s); over the 51 missions of `--ros-free 50` 67.6 s (1.94)
+and 63.2 s (1.96), an object missed in 1 of 102 (5 drones, seed 49).
 """
 
 import json

@@ -40,4 +40,4 @@ format: build
 
 clean:
 	rm -rf .catkin_ws .venv38
-	find bench/results -mindepth 1 ! -name latest.json -delete 2>/dev/null || true
+	find bench/results -mindepth 1 ! -name latest.json ! -name baseline_e1dd6ef.json -delete 2>/dev/null || true

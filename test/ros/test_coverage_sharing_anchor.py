@@ -10,6 +10,7 @@ import rospy.rostime
 
 from perception_formation.control.coverage_path import Footprint
 from perception_formation.control.coverage_search import CoverageSearch
+from perception_formation.fusion.input_validation import InputBounds
 from perception_formation.nodelets.coverage_sharing import CoverageSharing
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.safety_area import SafetyArea
@@ -25,7 +26,14 @@ def _sharing(name):
     cov.set_region((0.0, 0.0), 6.0)
     cov.set_team(NAMES)
     sharing = CoverageSharing.__new__(CoverageSharing)
-    sharing.component = NS(uav_name=name, world_frame="common_origin", drop=lambda topic, why: None)
+    drops = []
+    sharing.component = NS(
+        uav_name=name,
+        world_frame="common_origin",
+        bounds=InputBounds(AREA),
+        drop=lambda topic, why: drops.append((topic, why)),
+        drops=drops,
+    )
     sharing.coverage = cov
     sharing.lock = threading.Lock()
     sharing._pending = {}
@@ -51,3 +59,18 @@ def test_the_anchor_goes_with_the_summary_and_counts_for_the_same_plan():
     parts = [team[n].coverage.own_part() for n in NAMES]
     cells = np.vstack(parts)
     assert len(set(map(tuple, cells.tolist()))) == len(cells) == team["uav1"].coverage.region.cell_count
+
+
+def test_an_anchor_that_is_not_finite_or_far_outside_the_area_drops_the_summary():
+    rospy.rostime.set_rostime_initialized(True)
+    sender, receiver = _sharing("uav2"), _sharing("uav1")
+    sender.coverage.goal(STARTS["uav2"], 0.2)
+    for x, why in ((float("nan"), "not finite"), (1e300, "beyond"), (200.0, "outside the safety area")):
+        msg = sender.message()
+        msg.anchor_x = x
+        receiver.on_summary(msg, "uav2")
+        assert receiver._pending == {}
+        assert why in receiver.component.drops[-1][1] and "anchor" in receiver.component.drops[-1][1]
+    receiver.on_summary(sender.message(), "uav2")
+    receiver.apply()
+    assert receiver.coverage._anchors["uav2"][1] == STARTS["uav2"]

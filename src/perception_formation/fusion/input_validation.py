@@ -155,8 +155,24 @@ class InputBounds:
             m = self.area_margin
             if not area.min_z - m <= p[2] <= area.max_z + m:
                 return "%s z %g m is outside the height band [%g, %g] m" % (field, p[2], area.min_z - m, area.max_z + m)
-            if not area.contains_xy(p[0], p[1]) and area.distance_to_border_xy(p[0], p[1]) > m:
-                return "%s %s is more than %g m outside the safety area" % (field, _fmt(p), m)
+        return self.problem_of_xy(p[:2], field)
+
+    def problem_of_xy(self, point, field="position"):
+        """A horizontal position (x, y): finite, within `max_coordinate`, and within `area_margin` of the area."""
+        p = np.asarray(point, dtype=float).reshape(-1)
+        if p.size != 2:
+            return "%s has %d values, not 2" % (field, p.size)
+        if not np.all(np.isfinite(p)):
+            return "%s is not finite" % field
+        if np.max(np.abs(p)) > self.max_coordinate:
+            return "%s %s is beyond %g m" % (field, _fmt(p), self.max_coordinate)
+        area = self.safety_area
+        if (
+            area is not None
+            and not area.contains_xy(p[0], p[1])
+            and area.distance_to_border_xy(p[0], p[1]) > (self.area_margin)
+        ):
+            return "%s %s is more than %g m outside the safety area" % (field, _fmt(p), self.area_margin)
         return None
 
     def problem_of_vector(self, vector, limit, unit, field):

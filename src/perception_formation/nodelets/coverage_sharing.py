@@ -3,7 +3,8 @@
 Each drone publishes its merged map at `coverage/summary_rate` and keeps the last good summary of every other drone;
 the control tick merges them into its own map, adopts the highest plan epoch and takes the sender's anchor (where it
 was when it adopted its plan: the parts go to the drones by their anchors, control.coverage_search). A summary of
-another cell size or with a malformed box is dropped with a throttled warning naming the field.
+another cell size, with a malformed box or with an anchor that is not finite or lies far outside the safety area
+(the input bounds) is dropped with a throttled warning naming the field.
 """
 
 import threading
@@ -40,6 +41,8 @@ class CoverageSharing:
         problem = summary.problem()
         if not problem and abs(summary.cell - self.coverage.cell) > 1e-9:
             problem = "cell_size %g is not the own %g" % (summary.cell, self.coverage.cell)
+        if not problem and msg.anchored:
+            problem = self.component.bounds.problem_of_xy((msg.anchor_x, msg.anchor_y), "anchor")
         if problem:
             self.component.drop(topic, problem)
             return

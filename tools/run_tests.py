@@ -9,7 +9,8 @@ Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs
 targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
 a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
 The Python 3.8 stages and ruff run beside the unit and interface stages (a second core; they share no process,
-port or file with them); the rostests then run one at a time. Run with the ROS interpreter; `make test` does.
+port or file with them); the rostests and the RViz test then run two at a time (`--lanes`), the mission rostests
+first. Run with the ROS interpreter; `make test` does.
 """
 
 import argparse
@@ -141,7 +142,15 @@ def main():
         help="run only these stages (repeatable)",
     )
     parser.add_argument("-k", dest="pattern", help="integration: only .test files whose name contains this")
+    parser.add_argument(
+        "--lanes",
+        type=int,
+        default=int(os.environ.get("PF_TEST_LANES", min(2, os.cpu_count() or 1))),
+        help="rostests run at once (default: 2 on a machine with 2 or more cores, or $PF_TEST_LANES)",
+    )
     args = parser.parse_args()
+    if args.lanes < 1:
+        parser.error("--lanes must be >= 1, got %d" % args.lanes)
     stages = args.only or ["unit", "ros", "integration", "rviz", "py38", "lint"]
     env = ros_env()
     results = {}
@@ -161,31 +170,64 @@ def main():
         results["ros"] = [pytest_stage("ros interfaces (pytest)", code, out)]
     side.join()
 
+    jobs = []  # (stage key, position in the stage, command, timeout, how to read the result)
     for stage, timeout in (("integration", 900), ("acceptance", 1900)):
         if stage not in stages:
             continue
-        results[stage] = []
-        for test_file in sorted(glob.glob(os.path.join(REPO, "test", stage, "*.test"))):
-            name = os.path.basename(test_file)
-            if args.pattern and args.pattern not in name:
-                continue
-            code, out = run(["rostest", "--text", "perception_formation", name], env=env, timeout=timeout)
-            results[stage].append(rostest_stage("rostest " + name, code, out))
+        names = [os.path.basename(f) for f in glob.glob(os.path.join(REPO, "test", stage, "*.test"))]
+        for name in sorted(n for n in names if not args.pattern or args.pattern in n):
+            cmd = ["rostest", "--text", "perception_formation", name]
+            jobs.append(
+                (stage, name, cmd, timeout, lambda code, out, name=name: rostest_stage("rostest " + name, code, out))
+            )
     if "acceptance" not in stages and not args.only:
         results["acceptance"] = [Stage("acceptance (test/acceptance, `make acceptance`)", absent=ACCEPTANCE_NOTE)]
-
     if "rviz" in stages:
         shot = os.path.join(REPO, "output", "test", "rviz_screenshot.png")
         os.makedirs(os.path.dirname(shot), exist_ok=True)
-        code, out = run(
-            [sys.executable, os.path.join(REPO, "tools", "rviz_screenshot.py"), "--out", shot], env=env, timeout=900
-        )
-        results["rviz"] = [
-            Stage("rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO), int(code == 0), int(code != 0))
-        ]
+        cmd = [sys.executable, os.path.join(REPO, "tools", "rviz_screenshot.py"), "--out", shot]
+        label = "rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO)
+        jobs.append(("rviz", "rviz", cmd, 900, lambda code, out: Stage(label, int(code == 0), int(code != 0))))
+    for key, name, stage in run_in_lanes(jobs, env, args.lanes):
+        results.setdefault(key, []).append((name, stage))
+    for key in ("integration", "acceptance", "rviz"):
+        if key in results:
+            results[key] = [stage for _, stage in sorted(results[key], key=lambda item: item[0])]
 
     order = ("unit", "ros", "integration", "acceptance", "rviz", "py38", "lint")
     return print_summary([stage for key in order for stage in results.get(key, ())])
+
+
+def run_in_lanes(jobs, env, lanes):
+    """Run the rostests and the RViz test, `lanes` at a time, the longest first: [(stage key, name, Stage)].
+
+    Every rostest starts its own master on a free port (rostest's default), so two never share a graph. The mission
+    rostests run in lockstep (the simulated clock waits for every camera's frame), so what they assert in simulated
+    time does not depend on the load beside them; one of them alone keeps about 1.5 of the 2 cores busy (waiting on
+    the lockstep), and a second test beside it uses the rest."""
+    pending = sorted(jobs, key=lambda job: (not job[1].startswith("mission"), job[1]))
+    done = []
+    lock = threading.Lock()
+
+    def lane():
+        while True:
+            with lock:
+                if not pending:
+                    return
+                key, name, cmd, timeout, read = pending.pop(0)
+                position = len(jobs) - len(pending)
+            with _PRINT:
+                print("[%d/%d] %s started" % (position, len(jobs), name), flush=True)
+            code, out = run(cmd, env=env, timeout=timeout)
+            with lock:
+                done.append((key, name, read(code, out)))
+
+    threads = [threading.Thread(target=lane, name="lane-%d" % i, daemon=True) for i in range(max(1, lanes))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    return done
 
 
 def side_stages(stages):

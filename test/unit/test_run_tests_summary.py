@@ -63,3 +63,26 @@ def test_a_side_stage_that_cannot_run_is_a_failed_stage_not_a_missing_one(monkey
     (stage,) = results["lint"]
     assert stage.status == "FAILED" and "no ruff" in stage.name
     assert run_tests.print_summary([stage]) == 1
+
+
+def test_lanes_run_every_job_missions_first_and_keep_a_failure(monkeypatch, capsys):
+    started = []
+
+    def fake_run(cmd, env=None, timeout=None):
+        started.append(cmd[-1])
+        return (1, "boom") if cmd[-1] == "b.test" else (0, "ok")
+
+    monkeypatch.setattr(run_tests, "run", fake_run)
+    read = lambda code, out: run_tests.Stage("x", int(code == 0), int(code != 0))  # noqa: E731
+    jobs = [("integration", n, ["rostest", n], 10, read) for n in ("b.test", "mission_a.test", "a.test")]
+    done = run_tests.run_in_lanes(jobs, env={}, lanes=1)
+    assert started == ["mission_a.test", "a.test", "b.test"]
+    assert {name: stage.status for _, name, stage in done} == {
+        "mission_a.test": "passed",
+        "a.test": "passed",
+        "b.test": "FAILED",
+    }
+    started.clear()
+    done = run_tests.run_in_lanes(jobs, env={}, lanes=2)
+    assert sorted(started) == ["a.test", "b.test", "mission_a.test"] and len(done) == 3
+    assert "[1/3] mission_a.test started" in capsys.readouterr().out

@@ -11,7 +11,11 @@ and measures SIM_SECONDS of search:
   sampled by py-spy (bench/stage_breakdown.py; skipped with a note when py-spy cannot be installed);
 - pipeline_latency_ms_<stage>_p50_n*, _p99_n*: sim-time delay from a camera image with detections to the first
   detection, estimate, goal and reference that carry it (cumulative; target for the reference: p99 <= the control
-  period + 50 ms, 250 ms at 5 Hz).
+  period + 50 ms, 250 ms at 5 Hz), over the images after each drone's first goal (tools.metrics.acquisition_split);
+  pipeline_latency_ms_reference_p99_with_acquisition_n*: the same over every image, the ones that waited for the
+  first object's confirmation too; acquisition_s_max_n*: the longest of those waits (first image with objects ->
+  first goal); the _n3_rtf1 figures: a fourth N = 3 run with the clock paced at real time (no lockstep), the
+  latency as a flight sees it (rtf_n3_rtf1: the factor achieved, ~1 when the machine kept up).
 
 Set PF_BENCH_SYSTEM_SIM_S to change the simulated seconds; PY_SPY to a py-spy executable (default: the pinned one
 of the tools venv, tools/tools_venv.py).
@@ -45,8 +49,10 @@ def find_py_spy():
         return None
 
 
-def system_run(n, profile_dir=None, py_spy=None):
+def system_run(n, profile_dir=None, py_spy=None, rtf=None):
     cmd = [ROS_PY, os.path.join(HERE, "system_run.py"), "--uavs", str(n), "--sim-seconds", str(SIM_SECONDS)]
+    if rtf is not None:
+        cmd += ["--rtf", str(rtf)]
     if profile_dir:
         cmd += ["--profile", profile_dir, "--py-spy", py_spy]
     out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True, timeout=3600).stdout
@@ -67,9 +73,21 @@ def summarise(result, n):
         "frames_answered_fraction_n%d" % n: result["frames_answered_fraction"],
         "control_ticks_per_sim_s_n%d" % n: result["control_ticks_per_sim_s"],
     }
+    out.update(latency_figures(result, "n%d" % n))
+    return out
+
+
+def latency_figures(result, suffix):
+    """The pipeline latency per stage (images after each drone's first goal), the reference's p99 with the
+    acquisition's images counted in, and the longest acquisition [s] (first image with objects -> first goal)."""
+    out = {}
     for stage, lat in result["pipeline_latency_ms"].items():
-        out["pipeline_latency_ms_%s_p50_n%d" % (stage, n)] = lat["p50"]
-        out["pipeline_latency_ms_%s_p99_n%d" % (stage, n)] = lat["p99"]
+        out["pipeline_latency_ms_%s_p50_%s" % (stage, suffix)] = lat["p50"]
+        out["pipeline_latency_ms_%s_p99_%s" % (stage, suffix)] = lat["p99"]
+    every = result["pipeline_latency_ms_with_acquisition"]["reference"]["p99"]
+    out["pipeline_latency_ms_reference_p99_with_acquisition_%s" % suffix] = every
+    acquisitions = [a for a in result["acquisition_s"].values() if a is not None]
+    out["acquisition_s_max_%s" % suffix] = max(acquisitions) if acquisitions else None
     return out
 
 
@@ -85,6 +103,11 @@ def run():
     out = {}
     for n in TEAMS:
         out.update(summarise(system_run(n), n))
+    # The latency again with the clock paced at real time, as in flight: in lockstep the clock runs on to the next
+    # frame while a drone processes the last one, so every stage's sim-time delay there is rounded up to frames.
+    paced = system_run(3, rtf=1.0)
+    out["rtf_n3_rtf1"] = paced["rtf"]
+    out.update(latency_figures(paced, "n3_rtf1"))
     py_spy = find_py_spy()
     if py_spy is None:
         print("   (no py-spy: no stage breakdown)", file=sys.stderr)

@@ -32,7 +32,12 @@ sys.path.insert(0, HERE)
 
 from stage_breakdown import aggregate_raw  # noqa: E402
 
-from perception_formation.tools.metrics import PIPELINE_STAGES, percentiles_ms, pipeline_delays  # noqa: E402
+from perception_formation.tools.metrics import (  # noqa: E402
+    PIPELINE_STAGES,
+    acquisition_split,
+    percentiles_ms,
+    pipeline_delays,
+)
 
 DEFAULT_WORLD = os.path.join(PACKAGE_DIR, "config", "worlds", "grass_plane_color_boxes.yaml")
 #: Spawns added to the default world's eight when more drones fly (clear of the others and of the objects).
@@ -246,10 +251,24 @@ class Counters:
         self.references[uav] += 1
         self._record(uav, "reference", msg)
 
-    def pipeline_latency_ms(self):
-        """Per stage, over all drones: p50/p99 [ms] from an image with detections to the stage carrying it."""
-        delays = [pipeline_delays(self.images[u], self.trace[u]) for u in self.images]
-        return {stage: percentiles_ms(np.concatenate([d[stage] for d in delays] or [[]])) for stage in PIPELINE_STAGES}
+    def pipeline_latency(self):
+        """Per stage, over all drones: p50/p99 [ms] from an image with detections to the stage carrying it, for the
+        images after each drone's first valid goal (metrics.acquisition_split) and for all of them; and each
+        drone's acquisition [s] (first image with objects -> first valid goal)."""
+        operating, everything, acquisition = [], [], {}
+        for u in self.images:
+            kept, acquisition[u] = acquisition_split(self.images[u], *self.trace[u]["goal"])
+            operating.append(pipeline_delays(kept, self.trace[u]))
+            everything.append(pipeline_delays(self.images[u], self.trace[u]))
+
+        def pooled(delays):
+            return {s: percentiles_ms(np.concatenate([d[s] for d in delays] or [[]])) for s in PIPELINE_STAGES}
+
+        return {
+            "pipeline_latency_ms": pooled(operating),
+            "pipeline_latency_ms_with_acquisition": pooled(everything),
+            "acquisition_s": acquisition,
+        }
 
 
 def call_all(rospy, uavs, service, kind, *request):
@@ -360,8 +379,8 @@ def measure(args):
             },
             "frames_answered_fraction": sum(det1[u] - det0[u] for u in system.uavs) / (frames_expected * args.uavs),
             "control_ticks_per_sim_s": sum(ref1[u] - ref0[u] for u in system.uavs) / (sim * args.uavs),
-            "pipeline_latency_ms": counters.pipeline_latency_ms(),
         }
+        result.update(counters.pipeline_latency())
         if args.trace:
             with open(args.trace, "w") as handle:
                 json.dump({"images": counters.images, "stages": counters.trace}, handle)

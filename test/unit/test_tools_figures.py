@@ -93,13 +93,17 @@ def test_the_analysis_reads_the_synthetic_mission(report_dir):
     assert m["min_pairwise_distance_m"] == pytest.approx(6.0) and m["min_pairwise_time_s"] == pytest.approx(5.0)
     assert m["references_total"] == 2 * 90
     assert m["information_age_ms"]["p50"] == pytest.approx(100.0)
-    # images with objects from 8 s, valid goals from 10 s (the early images wait for them); each reference
-    # (stamp t - 0.1 at t) carries the image 0.5 s earlier: 500 ms, not the 100 ms of the information age
+    # images with objects from 8 s, valid goals from 10 s: the images of 8.0-10.0 s wait for the first goal (the
+    # acquisition, 2 s, kept apart); each reference (stamp t - 0.1 at t) carries the image 0.5 s earlier: 500 ms,
+    # not the 100 ms of the information age
     pipeline = m["pipeline_latency_ms"]
     assert pipeline["detection"]["p50"] == pytest.approx(0.0, abs=1e-6)
-    assert pipeline["goal"]["p50"] == pytest.approx(0.0, abs=1e-6) and pipeline["goal"]["p99"] > 1000.0
+    assert pipeline["goal"]["p50"] == pytest.approx(0.0, abs=1e-6) and pipeline["goal"]["p99"] == pytest.approx(0.0)
     assert pipeline["reference"]["p50"] == pytest.approx(500.0, abs=1e-3)
-    assert pipeline["reference"]["count"] == 2 * 83  # 8.0 .. 49.0 s: the image at 49.5 s has no reference after it
+    assert pipeline["reference"]["count"] == 2 * 78  # 10.5 .. 49.0 s: the image at 49.5 s has no reference after it
+    assert m["pipeline_latency_ms_with_acquisition"]["goal"]["p99"] > 1000.0
+    assert m["pipeline_latency_ms_with_acquisition"]["reference"]["count"] == 2 * 83
+    assert m["acquisition_s"] == {"uav1": pytest.approx(2.0), "uav2": pytest.approx(2.0)}
     assert m["references_outside_safety_area"] == 0 and m["nonfinite_references"] == 0
 
 

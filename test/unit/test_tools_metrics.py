@@ -186,3 +186,18 @@ def test_pipeline_delays_leave_out_an_image_no_later_message_carries():
     assert len(delays["detection"]) == 2
     assert delays["estimate"] == pytest.approx([0.05])
     assert delays["reference"] == pytest.approx([0.2])
+
+
+def test_acquisition_split_keeps_the_images_before_the_first_goal_apart():
+    # objects in view from 5.0 s; the first object is confirmed (5 hits over 1 s) and the first valid goal, stamped
+    # with the image of 6.0 s, arrives at 6.04 s: the images up to 6.0 s are the acquisition (1.04 s), the others
+    # the pipeline's
+    images = [5.0, 5.5, 6.0, 6.1, 6.2]
+    kept, acquisition = metrics.acquisition_split(images, [6.0, 6.1], [6.04, 6.14])
+    assert list(kept) == [6.1, 6.2] and acquisition == pytest.approx(1.04)
+    # a drone whose first goal rests on a neighbour's map, before its own first image: no acquisition of its own
+    kept, acquisition = metrics.acquisition_split([7.0, 7.1], [6.5], [6.55])
+    assert list(kept) == [7.0, 7.1] and acquisition is None
+    # no goal yet: nothing is the pipeline's
+    kept, acquisition = metrics.acquisition_split([5.0], [], [])
+    assert len(kept) == 0 and acquisition is None

@@ -343,11 +343,12 @@ class Analysis:
         m["information_age_ms"] = metrics.latency_percentiles_ms(
             [t for r in recs.values() for t in r.ref_receive_t], [s for r in recs.values() for s in r.ref_stamp]
         )
-        delays = {u: metrics.pipeline_delays(*_pipeline_inputs(recs[u])) for u in self.uavs}
-        m["pipeline_latency_ms"] = {
-            stage: metrics.percentiles_ms(np.concatenate([d[stage] for d in delays.values()] or [[]]))
-            for stage in metrics.PIPELINE_STAGES
-        }
+        inputs = {u: _pipeline_inputs(recs[u]) for u in self.uavs}
+        split = {u: metrics.acquisition_split(images, *stages["goal"]) for u, (images, stages) in inputs.items()}
+        delays = {u: metrics.pipeline_delays(split[u][0], inputs[u][1]) for u in self.uavs}
+        m["pipeline_latency_ms"] = _pooled(delays.values())
+        m["pipeline_latency_ms_with_acquisition"] = _pooled(metrics.pipeline_delays(*inputs[u]) for u in self.uavs)
+        m["acquisition_s"] = {u: split[u][1] for u in self.uavs}
         m.update(self._search_metrics(recs))
         m["localisation"] = tl.start.get("localisation")
         m.update(self._truth_metrics(recs))
@@ -384,6 +385,15 @@ class Analysis:
             }
         m["per_uav"] = per_uav
         return m
+
+
+def _pooled(delays):
+    """p50/p99 per pipeline stage over the drones' metrics.pipeline_delays."""
+    delays = list(delays)
+    return {
+        stage: metrics.percentiles_ms(np.concatenate([d[stage] for d in delays] or [[]]))
+        for stage in metrics.PIPELINE_STAGES
+    }
 
 
 def _pipeline_inputs(r):

@@ -146,14 +146,28 @@ def write_markdown(a, figs, out):
     lines += ["", "## Pipeline latency", ""]
     lines += [
         "From a camera image with detections to the first message of each stage that carries it (cumulative, "
-        "all drones; sim time). The information age above instead runs from the newest image a reference rests "
-        "on, which grows while nothing new is in view.",
+        "all drones; sim time), for the images after each drone's first goal. The images before it wait for "
+        "SensFuse to confirm a first object (confirm_hits over confirm_time): that is the acquisition, listed "
+        "below, and the last column counts them in. The information age above instead runs from the newest image "
+        "a reference rests on, which grows while nothing new is in view.",
         "",
-        "| stage | p50 [ms] | p99 [ms] | images |",
-        "|---|---|---|---|",
+        "| stage | p50 [ms] | p99 [ms] | images | p99 with the acquisition [ms] |",
+        "|---|---|---|---|---|",
     ]
+    with_acquisition = m.get("pipeline_latency_ms_with_acquisition", {})
     for stage, lat in m["pipeline_latency_ms"].items():
-        lines.append("| %s | %s | %s | %d |" % (stage, _fmt(lat["p50"]), _fmt(lat["p99"]), lat["count"]))
+        every = with_acquisition.get(stage, {}).get("p99")
+        lines.append(
+            "| %s | %s | %s | %d | %s |" % (stage, _fmt(lat["p50"]), _fmt(lat["p99"]), lat["count"], _fmt(every))
+        )
+    acquisition = m.get("acquisition_s") or {}
+    lines += [
+        "",
+        "Acquisition (first image with objects -> first goal): %s"
+        % ", ".join("%s %s s" % (u, _fmt(v)) for u, v in sorted(acquisition.items()))
+        if acquisition
+        else "Acquisition: none",
+    ]
     lines += ["", "## Figures", ""]
     for key, _, title in FIGURES:
         if key in figs:

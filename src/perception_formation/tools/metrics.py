@@ -222,6 +222,25 @@ def pipeline_delays(image_stamps, stages, max_scan=200):
     return out
 
 
+def acquisition_split(image_stamps, goal_stamps, goal_receive):
+    """(images of the pipeline in operation, acquisition delay [s] or None) of one drone.
+
+    Until SensFuse confirms a first object (object_map/confirm_hits detections spread over confirm_time, 1 s by
+    default: the thesis' guard against a false positive that moves with the drone) there is no goal at all; the
+    images seen until then are carried by the first valid goal when it comes. Their delay is that confirmation
+    window, not the pipeline's, so they are kept apart: the acquisition runs from the first image with objects to
+    the first valid goal received, and the images after the first valid goal's stamp (the newest image it rests
+    on) are the pipeline's. goal_stamps, goal_receive: the valid goals, in receive order."""
+    images = np.asarray(image_stamps, dtype=float)
+    images = images[np.isfinite(images) & (images > 0)]
+    if len(goal_stamps) == 0:
+        return images[:0], None
+    first_stamp, first_receive = float(goal_stamps[0]), float(goal_receive[0])
+    before = images[images <= first_stamp]
+    acquisition = first_receive - float(before.min()) if len(before) else None
+    return images[images > first_stamp], acquisition
+
+
 def position_covariance_trace(covariance36):
     """Trace [m^2] of the position block (x, y, z) of a 6x6 row-major covariance."""
     cov = np.asarray(covariance36, dtype=float).reshape(6, 6)

@@ -9,8 +9,8 @@ Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs
 targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
 a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
 The Python 3.8 stages and ruff run beside the unit and interface stages (a second core; they share no process,
-port or file with them); the rostests and the RViz test then run two at a time (`--lanes`), the mission rostests
-first. Run with the ROS interpreter; `make test` does.
+port or file with them); the interface tests, the rostests and the RViz test then run two at a time (`--lanes`):
+the interface tests and the mission rostests first. Run with the ROS interpreter; `make test` does.
 """
 
 import argparse
@@ -165,12 +165,12 @@ def main():
         )
         results["unit"] = [pytest_stage("unit (pytest, ROS interpreter)", code, out)]
 
+    jobs = []  # (stage key, name, command, timeout, how to read the result)
     if "ros" in stages:
-        code, out = run([sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"], env=env)
-        results["ros"] = [pytest_stage("ros interfaces (pytest)", code, out)]
-    side.join()
-
-    jobs = []  # (stage key, position in the stage, command, timeout, how to read the result)
+        cmd = [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"]
+        jobs.append(
+            ("ros", "test/ros", cmd, 1800, lambda code, out: pytest_stage("ros interfaces (pytest)", code, out))
+        )
     for stage, timeout in (("integration", 900), ("acceptance", 1900)):
         if stage not in stages:
             continue
@@ -190,7 +190,8 @@ def main():
         jobs.append(("rviz", "rviz", cmd, 900, lambda code, out: Stage(label, int(code == 0), int(code != 0))))
     for key, name, stage in run_in_lanes(jobs, env, args.lanes):
         results.setdefault(key, []).append((name, stage))
-    for key in ("integration", "acceptance", "rviz"):
+    side.join()
+    for key in ("ros", "integration", "acceptance", "rviz"):
         if key in results:
             results[key] = [stage for _, stage in sorted(results[key], key=lambda item: item[0])]
 
@@ -199,13 +200,14 @@ def main():
 
 
 def run_in_lanes(jobs, env, lanes):
-    """Run the rostests and the RViz test, `lanes` at a time, the longest first: [(stage key, name, Stage)].
+    """Run the interface tests, the rostests and the RViz test, `lanes` at a time: [(stage key, name, Stage)].
 
-    Every rostest starts its own master on a free port (rostest's default), so two never share a graph. The mission
-    rostests run in lockstep (the simulated clock waits for every camera's frame), so what they assert in simulated
-    time does not depend on the load beside them; one of them alone keeps about 1.5 of the 2 cores busy (waiting on
-    the lockstep), and a second test beside it uses the rest."""
-    pending = sorted(jobs, key=lambda job: (not job[1].startswith("mission"), job[1]))
+    The interface tests (test/ros, mostly waiting for launches) start first, the mission rostests (the longest)
+    next, the short rostests and the RViz test last. Every rostest and every launch of test/ros starts its own
+    master on a free port, so two never share a graph. The mission rostests run in lockstep (the simulated clock
+    waits for every camera's frame), so what they assert in simulated time does not depend on the load beside them;
+    one alone keeps about 1.5 of 2 cores busy, waiting on the lockstep."""
+    pending = sorted(jobs, key=lambda job: (job[0] != "ros", not job[1].startswith("mission"), job[1]))
     done = []
     lock = threading.Lock()
 

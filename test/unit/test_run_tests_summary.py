@@ -75,14 +75,17 @@ def test_lanes_run_every_job_missions_first_and_keep_a_failure(monkeypatch, caps
     monkeypatch.setattr(run_tests, "run", fake_run)
     read = lambda code, out: run_tests.Stage("x", int(code == 0), int(code != 0))  # noqa: E731
     jobs = [("integration", n, ["rostest", n], 10, read) for n in ("b.test", "mission_a.test", "a.test")]
+    jobs.append(("ros", "test/ros", ["pytest", "test/ros"], 10, read))
     done = run_tests.run_in_lanes(jobs, env={}, lanes=1)
-    assert started == ["mission_a.test", "a.test", "b.test"]
+    assert started == ["test/ros", "mission_a.test", "a.test", "b.test"]
     assert {name: stage.status for _, name, stage in done} == {
+        "test/ros": "passed",
         "mission_a.test": "passed",
         "a.test": "passed",
         "b.test": "FAILED",
     }
     started.clear()
     done = run_tests.run_in_lanes(jobs, env={}, lanes=2)
-    assert sorted(started) == ["a.test", "b.test", "mission_a.test"] and len(done) == 3
-    assert "[1/3] mission_a.test started" in capsys.readouterr().out
+    assert sorted(started) == ["a.test", "b.test", "mission_a.test", "test/ros"] and len(done) == 4
+    out = capsys.readouterr().out
+    assert "[1/4] test/ros started" in out and "[2/4] mission_a.test started" in out

@@ -47,7 +47,30 @@ def bands(region, count, cells=None):
     return [cells[bounds[k] : bounds[k + 1]] for k in range(count)]
 
 
-def partition(region, names, cells=None, cost=None):
+def sectors(region, count, cells=None, centre=(0.0, 0.0), start=0.0):
+    """`count` sectors of the cells to split around `centre`, counter-clockwise from the angle `start` [rad]: a
+    list of (K_k, 2) arrays, every cell in exactly one, sizes differing by at most one cell."""
+    cells = region.cell_indices() if cells is None else np.asarray(cells, dtype=int).reshape(-1, 2)
+    xy = region.centres(cells) - np.asarray(centre, dtype=float)
+    angle = np.mod(np.arctan2(xy[:, 1], xy[:, 0]) - start, 2.0 * np.pi)
+    order = np.lexsort((cells[:, 1], cells[:, 0], np.round(angle, 9)))
+    cells = cells[order]
+    bounds = np.linspace(0, len(cells), count + 1).round().astype(int)
+    return [cells[bounds[k] : bounds[k + 1]] for k in range(count)]
+
+
+def gap_angle(region, cells, centre):
+    """[rad] the middle of the widest gap between the cells' angles around `centre` (where a crescent is cut)."""
+    xy = region.centres(cells) - np.asarray(centre, dtype=float)
+    if len(xy) == 0:
+        return 0.0
+    angle = np.sort(np.mod(np.arctan2(xy[:, 1], xy[:, 0]), 2.0 * np.pi))
+    gaps = np.diff(np.concatenate([angle, [angle[0] + 2.0 * np.pi]]))
+    k = int(np.argmax(gaps))
+    return float(angle[k] + 0.5 * gaps[k])
+
+
+def partition(region, names, cells=None, cost=None, ref=None, split=None):
     """{name: (K_n, 2) global cell indices} for the sorted, distinct `names`; every cell to split (`cells`, global
     indices; the region's cells by default) in exactly one part.
 
@@ -60,16 +83,17 @@ def partition(region, names, cells=None, cost=None):
     team = sorted(set(names))
     if not team:
         raise ValueError("partition needs at least one name")
-    split = bands(region, len(team), cells)
+    cut = split if split is not None else (lambda c: bands(region, len(team), c))
+    parts = cut(region.cell_indices() if cells is None else cells)
     if cost is None:
-        return dict(zip(team, split))
-    ref = bands(region, len(team))
+        return dict(zip(team, parts))
+    ref = cut(region.cell_indices() if ref is None else ref)
     matrix = np.array([[cost(name, band) for band in ref] for name in team], dtype=float)
     cols = assign(matrix)
     rows = np.arange(len(team))
     if matrix[rows, cols].max() > matrix[rows, rows].max() - MIN_GAIN_S:
         cols = rows  # name order unless the assignment shortens the longest cost by MIN_GAIN_S
-    return {team[r]: split[c] for r, c in enumerate(cols)}
+    return {team[r]: parts[c] for r, c in enumerate(cols)}
 
 
 def assign(cost):

@@ -48,7 +48,7 @@ import zlib
 import numpy as np
 
 from perception_formation.control.coverage_map import CoverageMap
-from perception_formation.control.coverage_partition import partition
+from perception_formation.control.coverage_partition import gap_angle, partition, sectors
 from perception_formation.control.coverage_path import LanePlan, boustrophedon, path_length
 from perception_formation.control.coverage_region import CoverageRegion
 
@@ -147,6 +147,8 @@ class CoverageSearch:
         self._fresh = np.zeros((0, 2), dtype=int)  # the region's cells not seen when it was set
         self._plan_cells = None  # the cells the plan splits (unseen at its first goal)
         self._follow_up = False  # a region was set before the current one (the search's first region is not)
+        self._earlier = set()  # the cells of the regions set before the current one
+        self._new_cells = None  # the current region's cells outside the earlier regions (shared by every drone)
         self._by_anchors = False  # the own part was assigned by the anchors (else by name order)
         self._anchors = {}  # name -> (plan key, (x, y)): the last anchor each drone shared, the own one included
         # the map keeps what the camera sees around the region's box as well (for the next region)
@@ -169,6 +171,11 @@ class CoverageSearch:
             region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
         old = self.map
         self._follow_up = self.region is not None
+        if old is not None:
+            self._earlier |= set(map(tuple, self.region.cell_indices().tolist()))
+        cells = region.cell_indices()
+        new = np.array([tuple(c) not in self._earlier for c in cells.tolist()], dtype=bool)
+        self._new_cells = cells[new] if np.any(new) else cells
         self.region, self.map, self._region_spec = region, CoverageMap(region, self._pad), spec
         if old is not None:
             self.map.merge(old.summary())
@@ -250,9 +257,14 @@ class CoverageSearch:
         if self._part is None:
             if self._plan_cells is None:
                 self._plan_cells = self.map.unseen_cells()
-            anchors = None if self._follow_up else self.plan_anchors()
+            anchors = self.plan_anchors()
             cost = None if anchors is None else (lambda name, band: self._band_time(anchors[name], band))
-            self._part = partition(self.region, self.names, self._plan_cells, cost)[self.own_name]
+            ref, split = None, None
+            if self._follow_up and self.polygon is None:  # sectors of the crescent around the disc's centre, cut where it is not
+                ref, centre = self._new_cells, self._region_spec[:2]
+                start = gap_angle(self.region, ref, centre)
+                split = lambda c: sectors(self.region, len(self.names), c, centre, start)  # noqa: E731
+            self._part = partition(self.region, self.names, self._plan_cells, cost, ref, split)[self.own_name]
             self._by_anchors = anchors is not None
         return self._part
 
@@ -287,7 +299,7 @@ class CoverageSearch:
         self._hold = None
         if self.anchor is None or self.anchor[0] != self.plan_key:
             self.set_anchor(self.own_name, self.plan_key, own_xy)
-        if not self._by_anchors and not self._follow_up and self.plan_anchors() is not None:
+        if not self._by_anchors and self.plan_anchors() is not None:
             before, self._part = self._part, None  # the anchors are all known: the parts by where the drones were
             if before is None or not np.array_equal(before, self.own_part()):
                 self.path = None

@@ -9,7 +9,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from perception_formation.control.coverage_map import CoverageMap, CoverageSummary
-from perception_formation.control.coverage_partition import assign, bands, part_masks, partition
+from perception_formation.control.coverage_partition import (
+    MIN_GAIN_S,
+    assign,
+    bands,
+    gap_angle,
+    part_masks,
+    partition,
+    sectors,
+)
 from perception_formation.control.coverage_path import Footprint, LanePlan, boustrophedon, lanes, path_length
 from perception_formation.control.coverage_region import CoverageRegion, points_in_polygon
 from perception_formation.control.coverage_search import CoverageSearch, Polyline
@@ -332,8 +340,10 @@ def test_identical_anchors_give_identical_plans_and_the_parts_go_by_where_the_dr
     region = CoverageRegion.from_disc((-1.2, -2.4), 9.0, 0.5)
     assert len(cells) == region.cell_count == len(set(map(tuple, cells.tolist())))  # every cell in one part
     by_name = partition(region, names)  # name order sends uav1 at y = 0 to the lowest band, 9 m away
-    low = [n for n in names if parts[n][:, 1].max() <= by_name["uav2"][:, 1].max()]
-    assert sorted(low) == ["uav4", "uav5"]  # the drones at y = -6 take the two lowest bands
+    assert by_name["uav1"][:, 1].min() == region.cell_indices()[:, 1].min() != parts["uav1"][:, 1].min()
+    s = _anchored_pair("uav1", names, anchors)[0]
+    longest = max(s._band_time(anchors[n], parts[n]) for n in names)  # anchor to the end of the part's sweep
+    assert longest <= max(s._band_time(anchors[n], by_name[n]) for n in names) - MIN_GAIN_S
 
 
 def test_name_order_until_every_live_members_anchor_for_the_plan_is_known():
@@ -358,10 +368,10 @@ def test_name_order_until_every_live_members_anchor_for_the_plan_is_known():
     assert s.anchor == (s.plan_key, (5.0, 1.0))
 
 
-def test_a_follow_up_region_is_split_by_name_order_even_with_every_anchor_known():
-    names = ["uav1", "uav2"]
+def _follow_up_pair(anchors):
+    """Two drones' searches after a follow-up disc whose new ground is the top crescent, with every anchor known."""
+    names = sorted(anchors)
     pair = [CoverageSearch(n, FOOTPRINT, safety_area=SQUARE) for n in names]
-    anchors = {"uav1": (0.0, 9.0), "uav2": (0.0, 0.0)}  # uav1 beyond the new ground, uav2 at the old centre
     for s in pair:
         s.set_team(names)
         s.set_region((0.0, 0.0), 4.0)
@@ -371,8 +381,55 @@ def test_a_follow_up_region_is_split_by_name_order_even_with_every_anchor_known(
             s.set_anchor(name, s.plan_key, xy)
         s.goal(anchors[s.own_name], 0.2)
         assert s.plan_anchors() == anchors
-    parts = {s.own_name: s.own_part() for s in pair}
-    assert parts["uav1"][:, 1].mean() < parts["uav2"][:, 1].mean()  # band 0 (the lowest) to the first name
+    return {s.own_name: s.own_part() for s in pair}
+
+
+def test_a_follow_up_region_is_split_in_sectors_of_its_new_ground_by_where_the_drones_are():
+    left, right = _follow_up_pair({"uav1": (-6.0, 6.0), "uav2": (6.0, 6.0)}).values()
+    region = CoverageRegion.from_disc((0.0, 4.0), 4.0, 0.5, touching=True)
+    new = sectors(region, 2, np.vstack([left, right]), (0.0, 4.0), -0.5 * math.pi)
+    assert np.array_equal(new[0], right) and np.array_equal(new[1], left)  # counter-clockwise from the bottom
+    assert region.centres(left)[:, 0].max() <= 0.25 and region.centres(right)[:, 0].min() >= -0.25
+    # name order would give uav1 the first sector (the right side): the anchors swap them
+    swapped = _follow_up_pair({"uav1": (6.0, 6.0), "uav2": (-6.0, 6.0)})
+    assert np.array_equal(swapped["uav1"], right) and np.array_equal(swapped["uav2"], left)
+
+
+def test_a_drone_far_from_a_follow_ups_new_ground_gets_no_part_when_the_others_end_sooner_without_it():
+    parts = _follow_up_pair({"uav1": (0.0, 8.0), "uav2": (0.0, -25.0)})
+    assert len(parts["uav2"]) == 0 and len(parts["uav1"]) > 0  # uav1 sweeps the crescent alone
+
+
+def test_sectors_and_the_gap_angle_of_a_crescent():
+    region = CoverageRegion.from_disc((0.0, 0.0), 5.0, 0.5)
+    ring = region.cell_indices()[np.linalg.norm(region.centres(region.cell_indices()), axis=1) > 4.0]
+    top = ring[region.centres(ring)[:, 1] > 0.0]
+    assert abs(gap_angle(region, top, (0.0, 0.0)) - 1.5 * math.pi) < 0.2  # the crescent is cut at the bottom
+    parts = sectors(region, 3, top, (0.0, 0.0), gap_angle(region, top, (0.0, 0.0)))
+    assert sum(len(p) for p in parts) == len(top) and max(map(len, parts)) - min(map(len, parts)) <= 1
+    assert len(set(map(tuple, np.vstack(parts).tolist()))) == len(top)
+    xs = [region.centres(p)[:, 0].mean() for p in parts]
+    assert xs[0] > xs[1] > xs[2]  # counter-clockwise: right, middle, left
+
+
+def test_a_follow_up_disc_holds_every_cell_it_reaches_into():
+    s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE)
+    s.set_region((0.0, 0.0), 6.0)
+    assert not s.region.mask[s.region.local([[12, 0]])[0, 0], s.region.local([[12, 0]])[0, 1]]  # centre 6.25 m
+    s.set_region((0.0, 0.0), 6.1)  # a follow-up: the cell of a point 6.05 m from the centre is in it
+    local = s.region.local([[12, 0]])[0]
+    assert s.region.mask[local[0], local[1]]
+
+
+def test_a_column_one_lane_sees_wholly_is_swept_by_that_lane_alone():
+    plan = LanePlan(FOOTPRINT, 0.0)
+    # an arch: a tall left end, a low middle; taller than one strip, so two lanes
+    cells = [(i, j) for i in range(0, 30) for j in range(0, 3)] + [(i, j) for i in range(0, 4) for j in range(3, 14)]
+    rows = lanes(np.array(cells), 0.5, plan)
+    assert len(rows) == 2
+    low, high = rows
+    assert low[1][0][1] - low[1][0][0] > 8.0  # the lower lane runs along the whole part
+    assert all(x1 <= 2.0 + 1e-9 for _, x1 in high[1])  # the upper lane only over the tall end
 
 
 def test_identical_inputs_give_identical_plans():
@@ -400,9 +457,10 @@ def test_complete_search_holds_and_bad_parameters_are_refused():
 
 def test_a_follow_up_region_is_complete_only_when_its_fresh_ground_reaches_the_threshold_too():
     s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE)
-    s.set_region((0, 0), 6.0)
+    s.set_region((0, 0), 5.0)
+    s.set_region((0, 0), 6.0)  # follow-up discs hold every cell they reach into, as the next one does
     s.set_team(["uav1"])
-    s.map.seen[s.map._in_region] = True  # the first region seen wholly
+    s.map.seen[s.map._in_region] = True  # the region seen wholly
     assert s.complete and s.fresh_fraction == 1.0
     s.set_region((0.5, 0), 6.0)  # a follow-up disc: a crescent of fresh ground at its rim, the rest seen
     fresh = s.map.unseen_cells()

@@ -23,6 +23,15 @@ yet the region is complete in 32 s, the neighbours' strips and clean-up taking t
 done: over bench_search's 21 ROS-free missions per team (`--ros-free 20`) 51.8 s instead of 53.5 s with 3 drones,
 62.1 s instead of 60.8 s with 5, an object missed in 0 and 4 missions instead of 6 and 1.
 
+A follow-up disc's new ground (a crescent at its rim) is cut into sectors around the disc's centre instead (sectors,
+gap_angle), the assignment by cost allowed fewer sectors than drones. Bands of a crescent hold a piece at each of
+its ends; over bench_search's 51 ROS-free missions per team (`--ros-free 50`) the follow-ups' bands by name order
+took 67.6 s with 3 drones and 63.2 s with 5, by the anchors (bands of the disc's new cells) 69.3 s and 63.5 s
+(`--ros-free 20`), sectors by name order 59.5 s and 61.4 s (an object missed in the default 5-drone mission),
+sectors by the anchors 60.0 s and 59.1 s (but 65.4 s, ratio 2.02, in the default 5-drone mission), with fewer
+sectors allowed 60.3 s and 59.5 s (57.8 s, 1.79); the two objects then missed in the 102 missions lay in cells
+outside the discs, which follow-up discs now hold (control.coverage_search).
+
 The result depends only on the cells to split, the set of names and the costs of the region's bands, so every drone
 that shares them computes the same parts. The search splits the region's cells not yet seen in the merged coverage
 map (control.coverage_search), so a new region that overlaps ground already seen, or the rest of the region when a
@@ -74,31 +83,44 @@ def partition(region, names, cells=None, cost=None, ref=None, split=None):
     """{name: (K_n, 2) global cell indices} for the sorted, distinct `names`; every cell to split (`cells`, global
     indices; the region's cells by default) in exactly one part.
 
-    Part sizes differ by at most one cell. A part is empty only when there are more names than cells. Without a
-    `cost`, band k goes to the k-th name; with one (cost(name, band cells) -> seconds), by assign over the costs of
-    the bands of the whole region: inputs every drone shares (the cells left to split differ a little between
-    drones, their maps merging with the messages' latency), so every drone with the same region, names and cost
-    makes the same assignment; band k of the cells to split then goes to the drone of the region's band k.
+    `split(cells, k)` cuts cells into k parts (bands by default). Without a `cost`, part k goes to the k-th name;
+    with one (cost(name, part cells) -> seconds), by assign over the costs of the parts of `ref` (the region's cells
+    by default): inputs every drone shares (the cells left to split differ a little between drones, their maps
+    merging with the messages' latency), so every drone with the same region, names and cost makes the same
+    assignment; part k of the cells to split then goes to the drone of ref's part k. With a `split` given (the
+    follow-up discs' sectors), fewer parts than drones are tried too, the drones left without one getting an empty
+    part, when that ends the last part sooner: a small crescent far from some drones is swept faster by the near
+    ones alone. Name order is kept unless the assignment shortens the longest cost by MIN_GAIN_S.
     """
     team = sorted(set(names))
     if not team:
         raise ValueError("partition needs at least one name")
-    cut = split if split is not None else (lambda c: bands(region, len(team), c))
-    parts = cut(region.cell_indices() if cells is None else cells)
+    cut = split if split is not None else (lambda c, k: bands(region, k, c))
+    cells = region.cell_indices() if cells is None else cells
+    ref = region.cell_indices() if ref is None else ref
+    n = len(team)
     if cost is None:
-        return dict(zip(team, parts))
-    ref = cut(region.cell_indices() if ref is None else ref)
-    matrix = np.array([[cost(name, band) for band in ref] for name in team], dtype=float)
-    cols = assign(matrix)
-    rows = np.arange(len(team))
-    if matrix[rows, cols].max() > matrix[rows, rows].max() - MIN_GAIN_S:
-        cols = rows  # name order unless the assignment shortens the longest cost by MIN_GAIN_S
-    return {team[r]: parts[c] for r, c in enumerate(cols)}
+        return dict(zip(team, cut(cells, n)))
+    matrix = np.array([[cost(name, part) for part in cut(ref, n)] for name in team], dtype=float)
+    drones = assign(matrix.T)  # the drone of each part
+    best = (matrix[drones, np.arange(n)].max(), n, drones)
+    for k in range(1, n) if split is not None else ():
+        fewer = np.array([[cost(name, part) for part in cut(ref, k)] for name in team], dtype=float)
+        drones = assign(fewer.T)
+        if fewer[drones, np.arange(k)].max() < best[0] - 1e-9:
+            best = (fewer[drones, np.arange(k)].max(), k, drones)
+    worst, k, drones = best
+    if worst > np.diag(matrix).max() - MIN_GAIN_S:
+        return dict(zip(team, cut(cells, n)))
+    out = {name: np.zeros((0, 2), dtype=int) for name in team}
+    for part, drone in zip(cut(cells, k), drones):
+        out[team[drone]] = part
+    return out
 
 
 def assign(cost):
-    """Column of each row of the square `cost` matrix: the least largest cost (the team's part that ends last),
-    then the least sum. Deterministic for a given matrix (the same on every drone that has the same inputs)."""
+    """Column of each row of the `cost` matrix (rows <= columns): the least largest cost (the team's part that ends
+    last), then the least sum. Deterministic for a given matrix (the same on every drone that has the same inputs)."""
     cost = np.asarray(cost, dtype=float)
     levels = np.unique(cost)
     lo, hi = 0, len(levels) - 1
@@ -110,7 +132,7 @@ def assign(cost):
             hi = mid
         else:
             lo = mid + 1
-    allowed = np.where(cost <= levels[lo], cost, cost.max() * len(cost) + 1.0)
+    allowed = np.where(cost <= levels[lo], cost, cost.max() * cost.size + 1.0)
     rows, cols = linear_sum_assignment(allowed)
     return cols[np.argsort(rows)]
 

@@ -5,7 +5,10 @@ The downward camera sees a rectangle of the ground: image width * h / fx along t
 along the body's -y, as sim.renderer's R_FCU_OPTICAL_DOWN mounts it). Lanes run along the world x axis, so the
 swath is the footprint's extent across them (along world y) and the lane spacing is that swath, less an edge
 margin on both sides (an object must lie wholly in the image to be detected), times (1 - overlap). Along a lane
-the camera sees `reach` ahead and behind, so a lane starts and ends that far inside its part's edge.
+the camera sees `reach` ahead and behind, so a lane starts and ends that far inside its part's edge. Where a part
+is taller than one strip, a lane runs only over the columns that need it (_column_lanes): a sector of a follow-up's
+crescent is curved, and both lanes along its whole width flew each of its ends twice (`--ros-free 20`, before the
+follow-up discs held every cell they reach into: 3 drones 58.8 s instead of 60.0 s, 5 drones 59.1 s and 58.6 s).
 """
 
 import math
@@ -61,8 +64,8 @@ def lanes(cells, cell, lane_plan):
     """[(y, [(x_start, x_end), ...])] lanes over the part's cells (K, 2 global indices), bottom to top.
 
     The fewest lanes whose seen strips (`width` wide) span the part's rows with neighbouring lanes at most
-    `spacing` apart: the outer lanes' strips end at the part's lowest and highest row edges. A lane covers every
-    column present in a row of its strip, as runs of consecutive columns, shortened by the reach at both ends.
+    `spacing` apart: the outer lanes' strips end at the part's lowest and highest row edges. A lane covers the
+    columns it sweeps (_column_lanes), as runs of consecutive columns, shortened by the reach at both ends.
     """
     cells = np.asarray(cells, dtype=int).reshape(-1, 2)
     if len(cells) == 0:
@@ -72,9 +75,10 @@ def lanes(cells, cell, lane_plan):
     count = 1 if height <= width else int(math.ceil((height - width) / lane_plan.spacing - 1e-9)) + 1
     centres = [0.5 * (y_lo + y_hi)] if count == 1 else np.linspace(y_lo + 0.5 * width, y_hi - 0.5 * width, count)
     row_y = (cells[:, 1] + 0.5) * cell
+    owner = _column_lanes(cells[:, 0], row_y, np.asarray(centres, dtype=float), 0.5 * width)
     out = []
-    for y in centres:
-        in_strip = np.abs(row_y - y) <= 0.5 * width
+    for k, y in enumerate(centres):
+        in_strip = owner == k
         if not np.any(in_strip):
             continue
         intervals = []
@@ -85,6 +89,24 @@ def lanes(cells, cell, lane_plan):
             intervals.append((x0, x1))
         out.append((float(y), intervals))
     return out
+
+
+def _column_lanes(columns, row_y, lane_y, half):
+    """(K,) index of the lane that sweeps each cell: a column whose cells one lane's strip holds wholly is swept by
+    that lane alone (the lane of the column before when it can, so that the runs stay long), else each cell by the
+    nearest lane. A curved part taller than one strip (a crescent's sector) so needs its second lane only where it
+    is that tall, not along the whole part."""
+    owner = np.abs(row_y[:, None] - lane_y[None, :]).argmin(axis=1)
+    previous = -1
+    for col in np.unique(columns):
+        sel = columns == col
+        alone = [k for k in range(len(lane_y)) if np.all(np.abs(row_y[sel] - lane_y[k]) <= half + 1e-9)]
+        if alone:
+            previous = previous if previous in alone else alone[0]
+            owner[sel] = previous
+        else:
+            previous = -1
+    return owner
 
 
 def boustrophedon(cells, cell, lane_plan, start=None):

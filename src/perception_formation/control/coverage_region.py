@@ -49,14 +49,19 @@ class CoverageRegion:
         )
 
     @classmethod
-    def from_disc(cls, center, radius, cell, safety_area=None, margin=0.0):
-        """The cells whose centres are within `radius` of `center` (and admissible in `safety_area`)."""
+    def from_disc(cls, center, radius, cell, safety_area=None, margin=0.0, touching=False):
+        """The cells whose centres are within `radius` of `center` (and admissible in `safety_area`); with
+        `touching`, every cell that reaches into the disc (so that every point of the disc lies in a region cell)."""
         c = np.asarray(center, dtype=float).reshape(-1)[:2]
         if not (np.all(np.isfinite(c)) and math.isfinite(radius) and radius > 0):
             raise ValueError("disc region needs a finite centre and radius > 0, got %r, %r" % (center, radius))
-        return cls._from_test(
-            c - radius, c + radius, cell, lambda p: np.sum((p - c) ** 2, axis=1) <= radius * radius, safety_area, margin
-        )
+        half = 0.5 * cell if touching else 0.0
+
+        def inside(p):
+            nearest = np.maximum(np.abs(p - c) - half, 0.0)  # the cell's point nearest the centre
+            return np.sum(nearest**2, axis=1) <= radius * radius
+
+        return cls._from_test(c - radius - half, c + radius + half, cell, inside, safety_area, margin)
 
     @classmethod
     def _from_test(cls, lo, hi, cell, inside, safety_area, margin):

@@ -12,13 +12,17 @@ drone's own changes). Once a drone holds every live member's anchor for the plan
 whose longest time from an anchor to the end of its band's sweep is the least (control.coverage_partition); until
 then by name order, and the path is replanned only if the own band changes. Positions from claims would not do:
 they differ between observers by the messages' latency, and two drones taking the same band leave one unswept.
-Follow-up regions are split by name order: their new ground is a crescent at the rim, reached from wherever the
-drones ended. In bench_search's ROS-free missions (`--ros-free 50`, 51 missions per team, 2026-12-24 04:04 UTC):
-3 drones 67.6 s on average (ratio 1.94), 5 drones 63.2 s (1.96; the 9 m region 29.4 s instead of 32.1 s: by name
-order uav1 at y = 0 and uav5 at y = -6 crossed the region to the lowest and highest bands), against 68.2 s (1.96)
-and 65.4 s (2.02) by name order; with the anchors in the follow-ups as well (`--ros-free 20`) 69.3 s and 63.5 s.
-One five-drone mission of the 51 (seed 49) missed an object: pink_1 at (9, 10), 0.15 m inside the last disc's rim
-and on a cell corner, its cell counted seen (marked by its centre) though no footprint held the object.
+The new ground of a follow-up region is a crescent at its rim: it is cut into sectors around the disc's centre
+(starting in the crescent's widest angular gap; control.coverage_partition.sectors), assigned by the anchors over
+the sectors of the disc's cells outside the earlier regions (geometry every drone shares), with fewer sectors than
+drones when that ends the last one sooner. Row bands of a crescent held a piece at each of its ends (a band of the
+7.2 m disc ran from x = 0 to 12 m across seen ground) and the drones flew 8-11 m to them. A follow-up disc holds
+every cell it reaches into (CoverageRegion.from_disc's `touching`): by the cells' centres an object 0.08 m inside
+the rim lay in a cell outside the region, never seen, and the disc "found nothing new" (seed 32, 3 drones: 4 of
+10 objects found). bench_search's ROS-free missions (`--ros-free 50`, 51 missions per team, 2026-12-24 07:22 UTC):
+3 drones 63.0 s on average (ratio 1.72, at most 74.6 s), 5 drones 59.2 s (1.78, at most 73.4 s), every object
+found in all 102, against 67.6 s (1.94) and 63.2 s (1.96) with row bands by name order (one object missed); the
+cells by their centres: 60.2 s and 58.4 s, an object missed in 2 of the 102.
 
 Each drone sweeps the unseen cells of its own part along a boustrophedon path, starting from where it is, behind a
 goal point moving at the search speed; at the transit speed on the way from where the drone was to its first lane,
@@ -168,7 +172,8 @@ class CoverageSearch:
         if self.polygon is not None:
             region = CoverageRegion.from_polygon(self.polygon, self.cell, self.safety_area, self.area_margin)
         else:
-            region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin)
+            touching = self.region is not None  # a follow-up disc: every cell it reaches into
+            region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin, touching)
         old = self.map
         self._follow_up = self.region is not None
         if old is not None:
@@ -260,10 +265,10 @@ class CoverageSearch:
             anchors = self.plan_anchors()
             cost = None if anchors is None else (lambda name, band: self._band_time(anchors[name], band))
             ref, split = None, None
-            if self._follow_up and self.polygon is None:  # sectors of the crescent around the disc's centre, cut where it is not
+            if self._follow_up and self.polygon is None:  # sectors of the crescent, cut in its gap
                 ref, centre = self._new_cells, self._region_spec[:2]
                 start = gap_angle(self.region, ref, centre)
-                split = lambda c: sectors(self.region, len(self.names), c, centre, start)  # noqa: E731
+                split = lambda c, k: sectors(self.region, k, c, centre, start)  # noqa: E731
             self._part = partition(self.region, self.names, self._plan_cells, cost, ref, split)[self.own_name]
             self._by_anchors = anchors is not None
         return self._part

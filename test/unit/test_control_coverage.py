@@ -414,11 +414,30 @@ def test_sectors_and_the_gap_angle_of_a_crescent():
 
 def test_a_follow_up_disc_holds_every_cell_it_reaches_into():
     s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE)
+    s.set_team(["uav1"])
     s.set_region((0.0, 0.0), 6.0)
     assert not s.region.mask[s.region.local([[12, 0]])[0, 0], s.region.local([[12, 0]])[0, 1]]  # centre 6.25 m
+    s.map.seen[s.map._in_region] = True
     s.set_region((0.0, 0.0), 6.1)  # a follow-up: the cell of a point 6.05 m from the centre is in it
     local = s.region.local([[12, 0]])[0]
     assert s.region.mask[local[0], local[1]]
+
+
+def test_the_configured_circles_disc_set_before_the_search_does_not_make_its_first_region_a_follow_up():
+    names = ["uav1", "uav2", "uav3"]
+    anchors = {"uav1": (0.0, 0.0), "uav2": (-6.0, 0.0), "uav3": (6.0, 0.0)}
+    s = CoverageSearch("uav3", FOOTPRINT, safety_area=SQUARE)
+    s.set_team(names)
+    s.set_region((0.0, 0.0), 2.0)  # the motion_optimizer's search circle, before the mission sets the region
+    s.mark((6.0, 0.0, 2.5), 0.0)  # seen during the take-off
+    s.set_region((0.0, 0.0), 6.0)
+    for name, xy in anchors.items():
+        s.set_anchor(name, s.plan_key, xy)
+    s.goal(anchors["uav3"], 0.2)
+    assert not s._follow_up and s._by_anchors  # the search's first region: bands by the anchors
+    region = CoverageRegion.from_disc((0.0, 0.0), 6.0, 0.5)
+    assert s.region.cell_count == region.cell_count  # cells by their centres, as a first region
+    assert s.region.centres(s.own_part())[:, 1].min() > 1.0  # uav3: the top band (name order's, kept)
 
 
 def test_a_column_one_lane_sees_wholly_is_swept_by_that_lane_alone():
@@ -457,9 +476,10 @@ def test_complete_search_holds_and_bad_parameters_are_refused():
 
 def test_a_follow_up_region_is_complete_only_when_its_fresh_ground_reaches_the_threshold_too():
     s = CoverageSearch("uav1", FOOTPRINT, safety_area=SQUARE)
-    s.set_region((0, 0), 5.0)
-    s.set_region((0, 0), 6.0)  # follow-up discs hold every cell they reach into, as the next one does
     s.set_team(["uav1"])
+    s.set_region((0, 0), 5.0)
+    s.map.seen[s.map._in_region] = True
+    s.set_region((0, 0), 6.0)  # follow-up discs hold every cell they reach into, as the next one does
     s.map.seen[s.map._in_region] = True  # the region seen wholly
     assert s.complete and s.fresh_fraction == 1.0
     s.set_region((0.5, 0), 6.0)  # a follow-up disc: a crescent of fresh ground at its rim, the rest seen

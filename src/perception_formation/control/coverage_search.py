@@ -150,8 +150,8 @@ class CoverageSearch:
         self._part = None
         self._fresh = np.zeros((0, 2), dtype=int)  # the region's cells not seen when it was set
         self._plan_cells = None  # the cells the plan splits (unseen at its first goal)
-        self._follow_up = False  # a region was set before the current one (the search's first region is not)
-        self._earlier = set()  # the cells of the regions set before the current one
+        self._follow_up = False  # the region was set when the one before was covered (the search's first is not)
+        self._earlier = set()  # the cells of the regions covered before the current one
         self._new_cells = None  # the current region's cells outside the earlier regions (shared by every drone)
         self._by_anchors = False  # the own part was assigned by the anchors (else by name order)
         self._anchors = {}  # name -> (plan key, (x, y)): the last anchor each drone shared, the own one included
@@ -169,14 +169,15 @@ class CoverageSearch:
         )
         if spec == self._region_spec:
             return False
+        # a follow-up comes after a region covered; the disc of the configured circle, set before the search, is not
+        follow_up = self.complete
         if self.polygon is not None:
             region = CoverageRegion.from_polygon(self.polygon, self.cell, self.safety_area, self.area_margin)
-        else:
-            touching = self.region is not None  # a follow-up disc: every cell it reaches into
-            region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin, touching)
+        else:  # a follow-up disc holds every cell it reaches into
+            region = CoverageRegion.from_disc(center, radius, self.cell, self.safety_area, self.area_margin, follow_up)
         old = self.map
-        self._follow_up = self.region is not None
-        if old is not None:
+        self._follow_up = follow_up
+        if follow_up:
             self._earlier |= set(map(tuple, self.region.cell_indices().tolist()))
         cells = region.cell_indices()
         new = np.array([tuple(c) not in self._earlier for c in cells.tolist()], dtype=bool)

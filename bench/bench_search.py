@@ -32,7 +32,12 @@ With the completion over the region's fresh ground too and whole cells beyond th
 5 drones 65.2 s (71.4 s), 2.01, every object found in all 42 (and in all 102 of `--ros-free 50`). With the first
 region's bands by the drones' anchors (shared with the summaries here every 0.5 s; 2026-12-24 04:04 UTC): 3 drones
 56.2 s (1.62), 5 drones 58.8 s (1.82; the 9 m region 27.8 s); over the 51 missions of `--ros-free 50` 67.6 s (1.94)
-and 63.2 s (1.96), an object missed in 1 of 102 (5 drones, seed 49).
+and 63.2 s (1.96), an object missed in 1 of 102 (5 drones, seed 49). With the follow-up discs' new ground in sectors
+by the anchors, lanes only where needed and follow-up discs holding every cell they reach into (cover8,
+control.coverage_search; 2026-12-24 07:22 UTC): 3 drones 63.2 s (1.74), 5 drones 59.4 s (1.79); over the 51
+missions 63.0 s (1.72, at most 74.6 s) and 59.2 s (1.78, at most 73.4 s), every object found in all 102. As the
+drones' controllers do with ROS, the configured circle's 2 m disc is set before the search region (never covered,
+so the search region is no follow-up).
 """
 
 import json

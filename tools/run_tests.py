@@ -188,12 +188,12 @@ def main():
         cmd = [sys.executable, os.path.join(REPO, "tools", "rviz_screenshot.py"), "--out", shot]
         label = "rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO)
         jobs.append(("rviz", "rviz", cmd, 900, lambda code, out: Stage(label, int(code == 0), int(code != 0))))
+    laned = {}
     for key, name, stage in run_in_lanes(jobs, env, args.lanes):
-        results.setdefault(key, []).append((name, stage))
+        laned.setdefault(key, []).append((name, stage))
     side.join()
-    for key in ("ros", "integration", "acceptance", "rviz"):
-        if key in results:
-            results[key] = [stage for _, stage in sorted(results[key], key=lambda item: item[0])]
+    for key, stages_of_key in laned.items():
+        results[key] = [stage for _, stage in sorted(stages_of_key, key=lambda item: item[0])]
 
     order = ("unit", "ros", "integration", "acceptance", "rviz", "py38", "lint")
     return print_summary([stage for key in order for stage in results.get(key, ())])

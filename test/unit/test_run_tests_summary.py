@@ -89,3 +89,25 @@ def test_lanes_run_every_job_missions_first_and_keep_a_failure(monkeypatch, caps
     assert sorted(started) == ["a.test", "b.test", "mission_a.test", "test/ros"] and len(done) == 4
     out = capsys.readouterr().out
     assert "[1/4] test/ros started" in out and "[2/4] mission_a.test started" in out
+
+
+def test_make_test_runs_every_stage_through_the_lanes_and_keeps_the_absent_acceptance(monkeypatch, capsys):
+    # the whole of main() with the commands faked: the acceptance stage (ABSENT, not run in a lane) must not be
+    # mistaken for a lane's result when the lanes' results are put in order (it was, in the first CI of the lanes)
+    def fake_run(cmd, env=None, timeout=None):
+        if cmd[0] == "rostest":
+            return 0, " * RESULT: SUCCESS\n * TESTS: 1\n * ERRORS: 0\n * FAILURES: 0\n"
+        return 0, "3 passed in 0.1s"
+
+    monkeypatch.setattr(run_tests, "run", fake_run)
+    monkeypatch.setattr(run_tests, "ros_env", lambda: {})
+    monkeypatch.setattr(run_tests, "py38_stages", lambda: [run_tests.Stage("python 3.8", 1)])
+    monkeypatch.setattr(run_tests, "lint_stages", lambda: [run_tests.Stage("ruff", 2)])
+    monkeypatch.setattr(sys, "argv", ["run_tests.py", "--lanes", "2"])
+    assert run_tests.main() == 0
+    out = capsys.readouterr().out
+    summary = out[out.index("make test summary") :]
+    assert "acceptance (test/acceptance, `make acceptance`)" in summary and "ABSENT" in summary
+    assert "ros interfaces (pytest)" in summary and "rostest mission.test" in summary and "rviz screenshot" in summary
+    rostests = [line.split()[1] for line in summary.splitlines() if line.startswith("rostest ")]
+    assert rostests == sorted(rostests) and len(rostests) >= 10

@@ -23,7 +23,6 @@ import sys
 import tempfile
 import time
 
-import numpy as np
 import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -35,8 +34,8 @@ from stage_breakdown import aggregate_raw  # noqa: E402
 from perception_formation.tools.metrics import (  # noqa: E402
     PIPELINE_STAGES,
     acquisition_split,
-    percentiles_ms,
     pipeline_delays,
+    pooled_latency_ms,
 )
 
 DEFAULT_WORLD = os.path.join(PACKAGE_DIR, "config", "worlds", "grass_plane_color_boxes.yaml")
@@ -260,13 +259,9 @@ class Counters:
             kept, acquisition[u] = acquisition_split(self.images[u], *self.trace[u]["goal"])
             operating.append(pipeline_delays(kept, self.trace[u]))
             everything.append(pipeline_delays(self.images[u], self.trace[u]))
-
-        def pooled(delays):
-            return {s: percentiles_ms(np.concatenate([d[s] for d in delays] or [[]])) for s in PIPELINE_STAGES}
-
         return {
-            "pipeline_latency_ms": pooled(operating),
-            "pipeline_latency_ms_with_acquisition": pooled(everything),
+            "pipeline_latency_ms": pooled_latency_ms(operating),
+            "pipeline_latency_ms_with_acquisition": pooled_latency_ms(everything),
             "acquisition_s": acquisition,
         }
 

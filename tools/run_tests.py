@@ -8,7 +8,7 @@ unit tests under Python 3.8 with Ubuntu 20.04's numpy/OpenCV/scipy/matplotlib (w
 Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs test/acceptance/*.test (issue
 targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
 a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
-The Python 3.8 stages and ruff run beside the unit and interface stages (a second core; they share no process,
+The Python 3.8 stages and ruff run beside the unit tests and the lanes (a second core; they share no process,
 port or file with them); the interface tests, the rostests and the RViz test then run two at a time (`--lanes`):
 the interface tests and the mission rostests first. Run with the ROS interpreter; `make test` does.
 """
@@ -145,12 +145,12 @@ def main():
     parser.add_argument(
         "--lanes",
         type=int,
-        default=int(os.environ.get("PF_TEST_LANES", min(2, os.cpu_count() or 1))),
+        default=os.environ.get("PF_TEST_LANES", str(min(2, os.cpu_count() or 1))),
         help="rostests run at once (default: 2 on a machine with 2 or more cores, or $PF_TEST_LANES)",
     )
     args = parser.parse_args()
     if args.lanes < 1:
-        parser.error("--lanes must be >= 1, got %d" % args.lanes)
+        parser.error("--lanes (or PF_TEST_LANES) must be >= 1, got %d" % args.lanes)
     stages = args.only or ["unit", "ros", "integration", "rviz", "py38", "lint"]
     env = ros_env()
     results = {}

@@ -142,14 +142,21 @@ class InputBounds:
         problem = self.stamps.problem(float(stamp), float(now))
         return None if problem is None else "%s: %s" % (field, problem)
 
-    def problem_of_position(self, point, field="position"):
-        p = np.asarray(point, dtype=float).reshape(-1)
-        if p.size != 3:
-            return "%s has %d values, not 3" % (field, p.size)
+    def _problem_of_vector(self, p, size, field):
+        """`p` has `size` finite values, each within `max_coordinate`."""
+        if p.size != size:
+            return "%s has %d values, not %d" % (field, p.size, size)
         if not np.all(np.isfinite(p)):
             return "%s is not finite" % field
         if np.max(np.abs(p)) > self.max_coordinate:
             return "%s %s is beyond %g m" % (field, _fmt(p), self.max_coordinate)
+        return None
+
+    def problem_of_position(self, point, field="position"):
+        p = np.asarray(point, dtype=float).reshape(-1)
+        problem = self._problem_of_vector(p, 3, field)
+        if problem is not None:
+            return problem
         area = self.safety_area
         if area is not None:
             m = self.area_margin
@@ -160,17 +167,14 @@ class InputBounds:
     def problem_of_xy(self, point, field="position"):
         """A horizontal position (x, y): finite, within `max_coordinate`, and within `area_margin` of the area."""
         p = np.asarray(point, dtype=float).reshape(-1)
-        if p.size != 2:
-            return "%s has %d values, not 2" % (field, p.size)
-        if not np.all(np.isfinite(p)):
-            return "%s is not finite" % field
-        if np.max(np.abs(p)) > self.max_coordinate:
-            return "%s %s is beyond %g m" % (field, _fmt(p), self.max_coordinate)
+        problem = self._problem_of_vector(p, 2, field)
+        if problem is not None:
+            return problem
         area = self.safety_area
         if (
             area is not None
             and not area.contains_xy(p[0], p[1])
-            and area.distance_to_border_xy(p[0], p[1]) > (self.area_margin)
+            and area.distance_to_border_xy(p[0], p[1]) > self.area_margin
         ):
             return "%s %s is more than %g m outside the safety area" % (field, _fmt(p), self.area_margin)
         return None

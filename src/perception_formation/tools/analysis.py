@@ -346,8 +346,10 @@ class Analysis:
         inputs = {u: _pipeline_inputs(recs[u]) for u in self.uavs}
         split = {u: metrics.acquisition_split(images, *stages["goal"]) for u, (images, stages) in inputs.items()}
         delays = {u: metrics.pipeline_delays(split[u][0], inputs[u][1]) for u in self.uavs}
-        m["pipeline_latency_ms"] = _pooled(delays.values())
-        m["pipeline_latency_ms_with_acquisition"] = _pooled(metrics.pipeline_delays(*inputs[u]) for u in self.uavs)
+        m["pipeline_latency_ms"] = metrics.pooled_latency_ms(delays.values())
+        m["pipeline_latency_ms_with_acquisition"] = metrics.pooled_latency_ms(
+            metrics.pipeline_delays(*inputs[u]) for u in self.uavs
+        )
         m["acquisition_s"] = {u: split[u][1] for u in self.uavs}
         m.update(self._search_metrics(recs))
         m["localisation"] = tl.start.get("localisation")
@@ -385,15 +387,6 @@ class Analysis:
             }
         m["per_uav"] = per_uav
         return m
-
-
-def _pooled(delays):
-    """p50/p99 per pipeline stage over the drones' metrics.pipeline_delays."""
-    delays = list(delays)
-    return {
-        stage: metrics.percentiles_ms(np.concatenate([d[stage] for d in delays] or [[]]))
-        for stage in metrics.PIPELINE_STAGES
-    }
 
 
 def _pipeline_inputs(r):

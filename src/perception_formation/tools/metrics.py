@@ -222,6 +222,12 @@ def pipeline_delays(image_stamps, stages, max_scan=200):
     return out
 
 
+def pooled_latency_ms(delays):
+    """p50/p99 [ms] per pipeline stage over several drones' pipeline_delays."""
+    delays = list(delays)
+    return {stage: percentiles_ms(np.concatenate([d[stage] for d in delays] or [[]])) for stage in PIPELINE_STAGES}
+
+
 def acquisition_split(image_stamps, goal_stamps, goal_receive):
     """(images of the pipeline in operation, acquisition delay [s] or None) of one drone.
 

@@ -2,8 +2,8 @@
 
 Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
 driven by the wall clock at the requested real-time factor (0: free-running, as fast as the machine allows,
-optionally with the cameras in lockstep with the drones' perception, nodelets.camera_lockstep) and publishes
-/clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
+optionally in lockstep with the drones' perception and control: nodelets.camera_lockstep, control_lockstep) and
+publishes /clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
 at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose is sent to the
 drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth;
 the MRS command services: nodelets.sim_control.
@@ -23,6 +23,7 @@ from tf2_msgs.msg import TFMessage
 from perception_formation import mrs_profile
 from perception_formation.nodelets.base import Component, ParamError
 from perception_formation.nodelets.camera_lockstep import CameraLockstep
+from perception_formation.nodelets.control_lockstep import ControlLockstep
 from perception_formation.nodelets.sim_camera import (
     CameraSettings,
     CameraWire,
@@ -111,6 +112,7 @@ class StubSim(Component):
         )
         self.lockstep = self.param("lockstep", False, kind=bool)
         lockstep_topic = self.param("lockstep_topic", "blob_det/detections", kind=str, check=bool, why="a topic name")
+        control_topic = self.param("lockstep_control_topic", "motion_optimizer/claim", kind=str)
         self.lockstep_timeout = self.param(
             "lockstep_timeout", 0.5, kind=float, check=lambda v: 0.0 < v <= 10.0, why="in (0, 10] wall seconds"
         )
@@ -159,6 +161,11 @@ class StubSim(Component):
         self.autostart = self.param("autostart", False, kind=bool)
         self.lockstep_cameras = (
             CameraLockstep(uav_names, lockstep_topic, self.lockstep_timeout) if self.lockstep else None
+        )
+        self.lockstep_control = (
+            ControlLockstep(uav_names, control_topic, self.lockstep_timeout)
+            if self.lockstep and control_topic
+            else None
         )
         seed = self.param("seed", 0, kind=int)
 
@@ -245,6 +252,8 @@ class StubSim(Component):
             target = self.sim.time + dt * MAX_STEPS_PER_PASS if free else sim_base + (now - self.wall_base) * self.rtf
             steps = 0
             while self.sim.time + dt <= target + 1e-9 and steps < MAX_STEPS_PER_PASS:
+                if self.lockstep_control is not None:
+                    self.lockstep_control.wait(self.stamp_base + self.sim.time + dt, dt, self._failed_drones())
                 self._physics_step()
                 # every frame is rendered at its own simulated time: when the machine is slow, the clock slows
                 # down (and says so), the cameras keep their rate in simulated time
@@ -272,6 +281,10 @@ class StubSim(Component):
             wait = (self.sim.time + dt - sim_base) / self.rtf - (time.monotonic() - self.wall_base)
             if wait > 0:
                 time.sleep(wait)
+
+    def _failed_drones(self):
+        with self.lock:
+            return {d.name for d in self.sim.drones if d.failed}
 
     def _due_cameras(self):
         with self.lock:

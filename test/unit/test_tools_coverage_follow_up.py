@@ -67,3 +67,17 @@ def test_at_most_max_regions_discs():
 def test_a_bad_margin_is_refused(margin):
     with pytest.raises(ValueError, match="margin"):
         FollowUpDiscs(margin=margin, max_regions=10)
+
+
+def test_a_follow_up_disc_is_at_least_min_radius_and_a_required_disc_inside_it_ends_the_search():
+    """The default world's discs with the 6 m search region's radius as the least: the first follow-up is 6 m (not
+    3.8 m); a required disc inside it starts none, one reaching beyond it is taken as required."""
+    follow = FollowUpDiscs(margin=2.0, max_regions=10, min_radius=6.0)
+    assert follow.update((3.20, 4.75), 1.8, 4) == ((3.20, 4.75), pytest.approx(6.0))
+    assert follow.update((3.5, 5.0), 3.5, 6) is None  # required 5.5 m, inside the 6 m disc
+    follow = FollowUpDiscs(margin=2.0, max_regions=10, min_radius=6.0)
+    follow.update((3.20, 4.75), 1.8, 4)
+    grown = follow.update((6.02, 5.70), 5.2, 10)  # required 7.2 m: beyond, taken as required
+    assert grown == ((6.02, 5.70), pytest.approx(7.2))
+    with pytest.raises(ValueError, match="min_radius"):
+        FollowUpDiscs(margin=2.0, max_regions=10, min_radius=float("nan"))

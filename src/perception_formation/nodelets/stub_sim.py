@@ -3,10 +3,10 @@
 Thin glue around `perception_formation.sim.simulation.Simulation`: one thread runs the physics in fixed steps
 driven by the wall clock at the requested real-time factor (0: free-running, as fast as the machine allows,
 optionally in lockstep with the drones' perception and control: nodelets.camera_lockstep, control_lockstep) and
-publishes /clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and UAV-manager calls
-at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose is sent to the
-drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz: nodelets.sim_truth;
-the MRS command services: nodelets.sim_control.
+publishes /clock, odometry, tf and the cameras; rospy's service threads answer the MRS control-manager and
+UAV-manager calls at once. A camera frame is rendered here, or, with camera/in_drone_managers, only its true pose
+is sent to the drone's own manager, which renders it (nodelets.sim_camera). The truth for tools and RViz:
+nodelets.sim_truth; the MRS command services: nodelets.sim_control.
 """
 
 import json

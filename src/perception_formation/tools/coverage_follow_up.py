@@ -8,6 +8,13 @@ the required disc lies within the one covered (within `tolerance`, the estimates
 `margin` of a known one unseen. Objects found inside the covered disc that do not widen the required one start no
 new disc (the search used to cover one more whenever a disc found anything new).
 
+A follow-up disc is never smaller than `min_radius`, the search region's radius (the operator's guess of how far
+the objects spread): the first follow-up is the search region moved onto the objects found. Before, the objects
+known after the 6 m search region of the default world required a 3.8 m disc, then 5.1 m and 7.2 m, each a new
+partition with its transits; with the search region's radius as the least the 3.8 m disc became a 6 m one that
+found most of the cluster at once (`bench_search.py --ros-free 10`, 3 drones: 57.6 s instead of 63.2 s, seeds
+60.8 s instead of 62.7 s on average, every object found in all).
+
 Ending the search instead when the ground within `margin` of every known object is seen (and covering the disc
 around that ground still unseen when it holds less unseen ground than the required disc) was tried and is not
 done: in a ROS-free run of the default world with 3 drones it ended the search with 8 of the 10 objects known
@@ -38,10 +45,13 @@ class FollowUpDiscs:
     """The follow-up discs of one search: `update` with the agreed centroid and spread gives the disc to cover
     next, or None when the one covered already holds the required disc (or `max_regions` were set)."""
 
-    def __init__(self, margin, max_regions, tolerance=0.25):
+    def __init__(self, margin, max_regions, tolerance=0.25, min_radius=0.0):
         if not (math.isfinite(margin) and margin > 0):
             raise ValueError("follow-up margin must be finite and > 0, got %r" % (margin,))
+        if not (math.isfinite(min_radius) and min_radius >= 0):
+            raise ValueError("follow-up min_radius must be finite and >= 0, got %r" % (min_radius,))
         self.margin, self.max_regions, self.tolerance = float(margin), int(max_regions), float(tolerance)
+        self.min_radius = float(min_radius)
         self.current = None
         self.known = None  # objects known when the current disc was set
         self.regions = 0
@@ -51,13 +61,13 @@ class FollowUpDiscs:
         return self.regions >= self.max_regions
 
     def update(self, centre, spread_radius, known):
-        """The next disc ((x, y), radius) to cover, given the agreed centroid, spread and number of objects known;
-        None: the search ends."""
+        """The next disc ((x, y), radius) to cover, given the agreed centroid, spread and number of objects known:
+        the required disc, at least `min_radius` wide; None: the search ends."""
         wanted = required_disc(centre, spread_radius, self.margin)
         if self.current is not None and (known <= self.known or disc_contains(self.current, wanted, self.tolerance)):
             return None
         if self.exhausted:
             return None
-        self.current, self.known = wanted, int(known)
+        self.current, self.known = (wanted[0], max(wanted[1], self.min_radius)), int(known)
         self.regions += 1
-        return wanted
+        return self.current

@@ -292,7 +292,7 @@ class Mission:
         if self.team.objects_known() == 0:
             self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
             return False
-        follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS)
+        follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS, min_radius=self.args.search_radius)
         guessed = False
         while True:
             unaligned = None if guessed else self.wait_for_agreement_or_unaligned()

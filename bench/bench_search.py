@@ -140,8 +140,8 @@ def ros_free_mission(n, radius=None, seed=None, dt=0.2, limit_s=600.0):
         team[u].set_region(tuple(np.mean([pos[v] for v in names], axis=0)), 2.0)  # the configured circle's disc
     found, t, t_all, covered, regions = np.zeros(len(objects), dtype=bool), 0.0, None, set(), []
     disc = (tuple(np.mean([pos[u] for u in names], axis=0)), SEARCH_RADIUS_M.get(n, 6.0) if radius is None else radius)
-    # the mission's --coverage-margin default and MAX_FOLLOW_UP_REGIONS; follow-ups at least the search region
-    follow = FollowUpDiscs(2.0, 10, min_radius=disc[1])
+    # the mission's defaults of --coverage-margin and --coverage-min-follow-up, and MAX_FOLLOW_UP_REGIONS
+    follow = FollowUpDiscs(2.0, 10, min_radius=6.0)
     half = np.array([footprint.half_x, footprint.half_y]) - 0.3  # coverage/edge_margin
     while disc is not None and t < limit_s:
         for u in names:

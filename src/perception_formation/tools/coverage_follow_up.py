@@ -8,12 +8,13 @@ the required disc lies within the one covered (within `tolerance`, the estimates
 `margin` of a known one unseen. Objects found inside the covered disc that do not widen the required one start no
 new disc (the search used to cover one more whenever a disc found anything new).
 
-A follow-up disc is never smaller than `min_radius`, the search region's radius (the operator's guess of how far
-the objects spread): the first follow-up is the search region moved onto the objects found. Before, the objects
-known after the 6 m search region of the default world required a 3.8 m disc, then 5.1 m and 7.2 m, each a new
-partition with its transits; with the search region's radius as the least the 3.8 m disc became a 6 m one that
-found most of the cluster at once (`bench_search.py --ros-free 10`, 3 drones: 57.6 s instead of 63.2 s, seeds
-60.8 s instead of 62.7 s on average, every object found in all).
+A follow-up disc is never smaller than `min_radius` (the mission's --coverage-min-follow-up, 6 m: the default search
+region's radius): every disc is a new partition with its transits, which pay only for a disc of some size. Before,
+the objects known after the 6 m search region of the default world required a 3.8 m disc, then 5.1 m and 7.2 m;
+with 6 m as the least the 3.8 m disc became a 6 m one that found most of the cluster at once (`bench_search.py
+--ros-free 10`, 3 drones: 57.6 s instead of 63.2 s, the ten moved take-offs 60.8 s instead of 62.7 s on average;
+5 drones with their 9 m search region 57.0 s instead of 59.4 s, 58.9 s instead of 59.5 s; every object found in
+all).
 
 Ending the search instead when the ground within `margin` of every known object is seen (and covering the disc
 around that ground still unseen when it holds less unseen ground than the required disc) was tried and is not

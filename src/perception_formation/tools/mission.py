@@ -281,10 +281,11 @@ class Mission:
     def coverage_search(self):
         """The cooperative coverage search: the disc of --search-radius around the recorded centroid, then the
         follow-up discs (coverage_follow_up): around the fused centroid, reaching --coverage-margin beyond the
-        farthest known object, until the disc covered holds the one the objects then known require (at most
-        MAX_FOLLOW_UP_REGIONS discs). The ground already seen is not flown again (the drones' maps keep it). With
-        map alignment on, drones whose maps share too few objects cannot agree: the first such time, one disc around
-        the first drone's estimate is covered instead (TeamView.unaligned_estimate; test/acceptance/README.md)."""
+        farthest known object and at least --coverage-min-follow-up wide, until the disc covered holds the one the
+        objects then known require (at most MAX_FOLLOW_UP_REGIONS discs). The ground already seen is not flown again
+        (the drones' maps keep it). With map alignment on, drones whose maps share too few objects cannot agree: the
+        first such time, one disc around the first drone's estimate is covered instead (TeamView.unaligned_estimate;
+        test/acceptance/README.md)."""
         state = self.start_search()
         centre = (state.search_center.x, state.search_center.y)
         if not self.cover(centre, self.args.search_radius, "the search region", self.start_motion):
@@ -292,7 +293,9 @@ class Mission:
         if self.team.objects_known() == 0:
             self.result_reason = "no objects found within search radius %.1f m" % self.args.search_radius
             return False
-        follow = FollowUpDiscs(self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS, min_radius=self.args.search_radius)
+        follow = FollowUpDiscs(
+            self.args.coverage_margin, MAX_FOLLOW_UP_REGIONS, min_radius=self.args.coverage_min_follow_up
+        )
         guessed = False
         while True:
             unaligned = None if guessed else self.wait_for_agreement_or_unaligned()

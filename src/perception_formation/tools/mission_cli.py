@@ -67,6 +67,13 @@ def parse_args(argv):
         "object from the fused centroid",
     )
     parser.add_argument(
+        "--coverage-min-follow-up",
+        type=float,
+        default=6.0,
+        help="[m] --search coverage: the least radius of a region after the search region (a new partition's "
+        "transits pay only for a region of some size; 6: the default search region's radius)",
+    )
+    parser.add_argument(
         "--search-speed",
         type=float,
         default=0.444,
@@ -105,6 +112,8 @@ def parse_args(argv):
         parser.error("--centroid-lap-radius must be >= 1")
     if not args.coverage_margin > 0:
         parser.error("--coverage-margin must be > 0")
+    if not (math.isfinite(args.coverage_min_follow_up) and args.coverage_min_follow_up >= 0):
+        parser.error("--coverage-min-follow-up must be a finite number >= 0, got %r" % args.coverage_min_follow_up)
     if not args.search_step > 0:
         parser.error("--search-step must be > 0")
     if not (args.rtf >= 0 and math.isfinite(args.rtf)):

@@ -67,7 +67,7 @@ motion_optimizer:
     edge_margin: 0.3            # [m] image border in which an object does not count as seen
     threshold: 0.99             # coverage share at which the search is complete (the drones hold)
     lookahead: 3.0              # [m] the goal point (moving at search_circle/linear_speed) leads the drone by <= this
-    transit_speed: 1.0          # [m/s] of the goal point on the way from the drone to its first lane
+    transit_speed: 1.5          # [m/s] of the goal point over ground already seen (MRS medium constraints: 2)
     polygon: []                 # [[x, y], ...] a polygon region instead of the disc ([] = the disc)
     summary_rate: 2.0           # [Hz] coverage map shared on motion_optimizer/coverage
   safety_distance: 1.5          # [m] never send a reference closer than this to a fresh neighbour

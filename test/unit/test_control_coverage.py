@@ -396,7 +396,7 @@ def test_a_follow_up_region_is_split_in_sectors_of_its_new_ground_by_where_the_d
 
 
 def test_a_drone_far_from_a_follow_ups_new_ground_gets_no_part_when_the_others_end_sooner_without_it():
-    parts = _follow_up_pair({"uav1": (0.0, 8.0), "uav2": (0.0, -25.0)})
+    parts = _follow_up_pair({"uav1": (0.0, 8.0), "uav2": (0.0, -40.0)})  # 27 s away at the 1.5 m/s transit speed
     assert len(parts["uav2"]) == 0 and len(parts["uav1"]) > 0  # uav1 sweeps the crescent alone
 
 

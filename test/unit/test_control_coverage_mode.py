@@ -44,10 +44,12 @@ def test_coverage_tick_follows_the_own_path_without_a_slot():
     first = ctrl.tick(own, [], None, [], 0.2, obstacles=others)
     assert first.slot_index == -1 and first.reference is not None
     assert ctrl.coverage.names == tuple(TEAM) and ctrl.coverage.fraction > 0.0
-    # uav1's part is the lowest band of the disc: its goal moves down towards it at the transit speed (1 m/s)...
-    goals = [ctrl.tick(own, [], None, [], 0.2, obstacles=others).goal_point for _ in range(10)]
+    # uav1's part is the lowest band of the disc: its goal moves down towards it at the transit speed (1.5 m/s,
+    # 5 ticks stay within the 3 m lookahead)...
+    assert ctrl.coverage.transit_speed == pytest.approx(1.5)
+    goals = [ctrl.tick(own, [], None, [], 0.2, obstacles=others).goal_point for _ in range(5)]
     assert goals[-1][1] < goals[0][1] < 0.0
-    assert np.linalg.norm(goals[-1] - goals[-2]) == pytest.approx(1.0 * 0.2, abs=1e-6)
+    assert np.linalg.norm(goals[-1] - goals[-2]) == pytest.approx(1.5 * 0.2, abs=1e-6)
     # ... and along its lane at the search speed, the drone on its goal
     for _ in range(40):
         on_goal = np.array([*ctrl.coverage.path.point_at(ctrl.coverage.progress), 5.0])

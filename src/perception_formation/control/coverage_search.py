@@ -109,7 +109,7 @@ class CoverageSearch:
         speed=0.444,
         threshold=0.99,
         lookahead=3.0,
-        transit_speed=1.0,
+        transit_speed=1.5,
         corner_tolerance=0.5,
         safety_area=None,
         area_margin=0.0,

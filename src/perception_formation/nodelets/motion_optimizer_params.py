@@ -129,7 +129,7 @@ PARAMS = (
     Param("coverage/edge_margin", float, 0.3, nonnegative("[m] image border in which an object is not counted seen")),
     Param("coverage/threshold", float, 0.99, within(0, 1, "coverage share at which the search is complete")),
     Param("coverage/lookahead", float, 3.0, positive("[m] the goal point leads the drone by at most this")),
-    Param("coverage/transit_speed", float, 1.0, positive("[m/s] of the goal point on the way to the first lane")),
+    Param("coverage/transit_speed", float, 1.5, positive("[m/s] of the goal point over ground already seen")),
     Param(
         "coverage/polygon",
         list,

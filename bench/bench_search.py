@@ -1,7 +1,10 @@
 """The cooperative coverage search against its bound (issue 14): whole missions, ground truth from the world.
 
 Each run is the `mission` command (its own roscore, stub simulator and drone stacks) with --search coverage over
-the default world at the field speed 0.444 m/s, with N = 3 and N = 5 drones and SEEDS seeds each. From each run's
+the default world at the field speed 0.444 m/s, with N = 3 and N = 5 drones and SEEDS seeds each, free-running in
+lockstep (`--rtf 0`, as the mission rostests: the clock waits for every camera frame and control tick, so the load
+of the machine changes the wall time, not the figures; paced at real time before 2026-12-24 11:00 UTC, where a
+loaded machine made the drones' control lag and the search longer). Each mission prints a progress line. From each run's
 metrics.json:
 
 - search_s_n*: the search phase (search start to the form-formation command), mean over the seeds;
@@ -65,7 +68,7 @@ def one_mission(n, seed, out):
     """metrics.json of one coverage mission (None when it wrote none)."""
     uavs = ["uav%d" % (i + 1) for i in range(n)]
     argv = ["rosrun", "perception_formation", "mission", "--search", "coverage", "--uavs"] + uavs
-    argv += ["--seed", str(seed), "--search-speed", str(SPEED), "--hold", "5", "--out", out]
+    argv += ["--seed", str(seed), "--search-speed", str(SPEED), "--hold", "5", "--out", out, "--rtf", "0"]
     argv += ["--search-radius", str(SEARCH_RADIUS_M.get(n, 6.0))]
     run = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=3600)
     path = os.path.join(out, "metrics.json")
@@ -76,6 +79,18 @@ def one_mission(n, seed, out):
     if metrics is None or metrics.get("search_duration_s") is None:
         tail = run.stdout.decode("utf-8", "replace").splitlines()[-5:]
         sys.stderr.write("bench_search: n=%d seed=%d without a search phase:\n  %s\n" % (n, seed, "\n  ".join(tail)))
+    else:
+        sys.stderr.write(
+            "bench_search: n=%d seed=%d: search %.1f s, every object detected at %s s, RTF %.2f\n"
+            % (
+                n,
+                seed,
+                metrics["search_duration_s"],
+                metrics.get("time_to_all_detected_s"),
+                metrics.get("achieved_real_time_factor") or 0.0,
+            )
+        )
+        sys.stderr.flush()
     return metrics
 
 

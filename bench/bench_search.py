@@ -40,7 +40,9 @@ by the anchors, lanes only where needed and follow-up discs holding every cell t
 control.coverage_search; 2026-12-24 07:22 UTC): 3 drones 63.2 s (1.74), 5 drones 59.4 s (1.79); over the 51
 missions 63.0 s (1.72, at most 74.6 s) and 59.2 s (1.78, at most 73.4 s), every object found in all 102. As the
 drones' controllers do with ROS, the configured circle's 2 m disc is set before the search region (never covered,
-so the search region is no follow-up).
+so the search region is no follow-up). With follow-up discs at least 6 m wide (--coverage-min-follow-up) and the
+1.5 m/s transit speed (2026-12-24 11:00 UTC): 3 drones 59.6 s (1.61), 5 drones 56.8 s (1.70); the ten missions of
+`--ros-free 10` per team 56.4 s (at most 59.8 s) and 59.4 s (63.2 s), every object found in all.
 """
 
 import json

@@ -205,8 +205,8 @@ def run_in_lanes(jobs, env, lanes):
     The interface tests (test/ros, mostly waiting for launches) start first, the mission rostests (the longest)
     next, the short rostests and the RViz test last. Every rostest and every launch of test/ros starts its own
     master on a free port, so two never share a graph. The mission rostests run in lockstep (the simulated clock
-    waits for every camera's frame and every control tick), so what they assert in simulated time does not depend on the load beside them;
-    one alone keeps about 1.5 of 2 cores busy, waiting on the lockstep."""
+    waits for every camera's frame and every control tick), so what they assert in simulated time does not depend
+    on the load beside them; one alone keeps about 1.5 of 2 cores busy, waiting on the lockstep."""
     pending = sorted(jobs, key=lambda job: (job[0] != "ros", not job[1].startswith("mission"), job[1]))
     done = []
     lock = threading.Lock()

@@ -7,6 +7,7 @@ import numpy as np
 import rospy
 
 from perception_formation.msg import Detection, DetectionArray
+from perception_formation.nodelets import periodic
 from perception_formation.nodelets import sens_fuse as sens_fuse_module
 from perception_formation.nodelets.sens_fuse import SensFuse
 
@@ -61,6 +62,7 @@ def sens_fuse_node(monkeypatch):
     monkeypatch.setattr(rospy, "search_param", lambda name: None)
     for name in ("Publisher", "Subscriber", "Service", "Timer"):
         monkeypatch.setattr(rospy, name, _Fake)
+    monkeypatch.setattr(periodic, "every", _Fake)
     monkeypatch.setattr(rospy.Time, "now", staticmethod(clock.now))
     # the dynamic_reconfigure server needs a master; this test has none
     monkeypatch.setattr(sens_fuse_module, "sens_fuse_server", lambda *args: _Fake())

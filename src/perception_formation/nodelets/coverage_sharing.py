@@ -13,6 +13,7 @@ import rospy
 
 from perception_formation.control.coverage_map import CoverageSummary as Summary
 from perception_formation.msg import CoverageSummary
+from perception_formation.nodelets import periodic
 
 #: A summary larger than this many base.ITEM_BYTES (256 bytes: 2 048 cells each) is dropped unread.
 MAX_SUMMARY_ITEMS = 256
@@ -30,7 +31,7 @@ class CoverageSharing:
         self.subscribers = component.subscribe_to_others(
             "motion_optimizer/coverage", CoverageSummary, self.on_summary, max_items=MAX_SUMMARY_ITEMS
         )
-        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), component.guarded(self._on_timer, "the coverage timer"))
+        self.timer = periodic.every(1.0 / rate, component.guarded(self._on_timer, "the coverage timer"))
 
     def on_summary(self, msg, name):
         topic = "/%s/motion_optimizer/coverage" % name

@@ -13,6 +13,8 @@ import time
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
+from perception_formation.nodelets import periodic
+
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 #: [s] between two reports
 PERIOD = 1.0
@@ -66,7 +68,7 @@ class Diagnostics:
         self.status_name = "%s/%s" % (component.uav_name, component.name.rsplit("/", 1)[-1])
         self.pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
         self.last = rospy.get_time()
-        self.timer = rospy.Timer(rospy.Duration(period), component.guarded(self.publish, "the diagnostics timer"))
+        self.timer = periodic.every(period, component.guarded(self.publish, "the diagnostics timer"))
 
     def status(self, now):
         """The DiagnosticStatus of now (also what the tests check)."""

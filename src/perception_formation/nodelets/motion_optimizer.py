@@ -45,7 +45,7 @@ from perception_formation.msg import (
     FormationGoal,
     MotionState,
 )
-from perception_formation.nodelets import inputs
+from perception_formation.nodelets import inputs, periodic
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.nodelets.control_readiness import PARAMS as READINESS_PARAMS
@@ -142,8 +142,8 @@ class MotionOptimizer(MotionCommands, MotionFailsafe, Component):
             "motion_optimizer/claim", FormationClaim, self._guarded(self._on_claim, "a claim callback")
         )
         self.timers = [
-            rospy.Timer(rospy.Duration(1.0 / self.control_rate), self._guarded_tick(self._on_control_timer)),
-            rospy.Timer(rospy.Duration(1.0 / self.state_rate), self._guarded(self._on_state_timer, "the state timer")),
+            periodic.every(1.0 / self.control_rate, self._guarded_tick(self._on_control_timer)),
+            periodic.every(1.0 / self.state_rate, self._guarded(self._on_state_timer, "the state timer")),
         ]
         coverage = self.controller.coverage
         self.coverage_sharing = None if coverage is None else CoverageSharing(self, coverage, self.coverage_rate)

@@ -33,7 +33,7 @@ from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
-from perception_formation.nodelets import inputs
+from perception_formation.nodelets import inputs, periodic
 from perception_formation.nodelets import markers as mk
 from perception_formation.nodelets.base import Component
 from perception_formation.nodelets.diagnostics import Diagnostics, sens_fuse_report
@@ -173,7 +173,7 @@ class SensFuse(Component):
             queue_size=len(self.uav_names),
             max_items=self.bounds.max_objects,
         )
-        self.timer = rospy.Timer(rospy.Duration(1.0 / self.rate), self.guarded(self.on_timer, "the publish timer"))
+        self.timer = periodic.every(1.0 / self.rate, self.guarded(self.on_timer, "the publish timer"))
         self.heard, self.diagnostic_rejected = {}, 0  # neighbour -> ROS time of its last estimate; for diagnostics
         self.diagnostics = Diagnostics(self, sens_fuse_report)
         self.reconfigure = sens_fuse_server(self, PARAMS, v)

@@ -17,6 +17,7 @@ period degrades to rospy.Rate's skipping, never blocks the others for more than 
 raises is logged and the scheduler goes on (the components also pass guarded callbacks, nodelets.base.guarded).
 """
 
+import math
 import threading
 import time
 import traceback
@@ -53,6 +54,9 @@ class Scheduler:
         self._entries = []
         self._count = 0
         self._thread = None
+        # ROS time of the last look at the entries and the earliest deadline then: a clock update between the two
+        # (most of the 100 per simulated second) needs no look
+        self._looked, self._next = -math.inf, -math.inf
 
     def every(self, period, callback):
         """Call callback(rospy.timer.TimerEvent) every `period` [s] of ROS time; returns its Periodic."""
@@ -65,6 +69,7 @@ class Scheduler:
             now = _now()
             entry.deadline = None if now is None else now + period
             self._entries.append(entry)
+            self._next = -math.inf
             self._start_thread()
             self._cond.notify_all()
         return entry
@@ -82,20 +87,27 @@ class Scheduler:
     def _take(self, now):
         """(entry, expected time) of the callback due at ROS time `now` (earliest deadline, then registration order),
         its deadline moved on; else (None, wall seconds to wait). Call with the condition held."""
+        if self._looked <= now < self._next:
+            return None, self._wait(now)
         best = None
         for entry in self._entries:
             if entry.deadline is None or entry.deadline - entry.period > now:  # no clock before, or it jumped back
                 entry.deadline = now + entry.period
             if entry.deadline <= now and (best is None or (entry.deadline, entry.order) < (best.deadline, best.order)):
                 best = entry
-        if best is None:
-            if not rospy.rostime.is_wallclock() or not self._entries:
-                return None, _IDLE_WAIT
-            return None, min(_IDLE_WAIT, min(e.deadline for e in self._entries) - now)
-        expected = best.deadline
-        # rospy.Rate: more than two periods behind restarts the period from now, else it catches up
-        best.deadline = (now if now - expected > 2.0 * best.period else expected) + best.period
-        return best, expected
+        if best is not None:
+            expected = best.deadline
+            # rospy.Rate: more than two periods behind restarts the period from now, else it catches up
+            best.deadline = (now if now - expected > 2.0 * best.period else expected) + best.period
+        self._looked = now
+        self._next = min((e.deadline for e in self._entries), default=math.inf)
+        return (best, expected) if best is not None else (None, self._wait(now))
+
+    def _wait(self, now):
+        """Wall seconds to wait for the next deadline: in simulated time until the next clock update."""
+        if not rospy.rostime.is_wallclock() or self._next == math.inf:
+            return _IDLE_WAIT
+        return min(_IDLE_WAIT, max(self._next - now, 0.0))
 
     def run_due(self, now):
         """Run every callback due at ROS time `now`, as the thread does (the tests call it without the thread)."""

@@ -48,6 +48,7 @@ class SafetyArea:
         self.min_z, self.max_z = float(min_z), float(max_z)
         self._a = pts
         self._b = np.roll(pts, -1, axis=0)
+        self._edges = [(float(x1), float(y1), float(x2), float(y2)) for (x1, y1), (x2, y2) in zip(self._a, self._b)]
         edges = self._b - self._a
         unit = edges / np.linalg.norm(edges, axis=1)[:, None]
         signed_area = 0.5 * float(np.sum(self._a[:, 0] * self._b[:, 1] - self._b[:, 0] * self._a[:, 1]))
@@ -59,7 +60,7 @@ class SafetyArea:
         """True when (x, y) is inside the polygon (even-odd rule) or within `on_border` [m] of its border."""
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
-        if _even_odd(np.array([[x, y]], dtype=float), self._a, self._b)[0]:
+        if _even_odd_point(float(x), float(y), self._edges):
             return True
         return self.distance_to_border_xy(x, y) <= on_border
 
@@ -223,6 +224,16 @@ def _even_odd(points, a, b):
     # Only straddling edges count, and they are not horizontal: divide by 1 elsewhere.
     x_cross = x1 + (py - y1) * (x2 - x1) / np.where(straddle, y2 - y1, 1.0)
     return (np.sum(straddle & (px < x_cross), axis=1) % 2) == 1
+
+
+def _even_odd_point(px, py, edges):
+    """_even_odd of one point in plain float math (the same operations; numpy costs more on one point): the
+    safety filter and every input check ask it of single points."""
+    inside = False
+    for x1, y1, x2, y2 in edges:
+        if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * (x2 - x1) / (y2 - y1):
+            inside = not inside
+    return inside
 
 
 def _distances(points, a, b):

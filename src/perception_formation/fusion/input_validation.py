@@ -3,12 +3,15 @@ physical bounds on every field that feeds a computation (`InputBounds`).
 
 Finite is not enough: a finite but absurd value (a spread of 1e200 m, a covariance of 1e-320 I) overflows later
 in the filter or the assignment, far from the message that carried it. Every bound is a parameter with a default.
+Flat tuples and lists of floats (what messages hold) are checked in plain float math (fusion.plain_checks), anything
+else and every decision rounding could change with numpy: the same inputs are accepted and refused either way.
 """
 
 import math
 
 import numpy as np
 
+from perception_formation.fusion import plain_checks as pc
 from perception_formation.fusion.object_map import MAX_DETECTIONS, MAX_OBJECTS
 
 
@@ -143,7 +146,13 @@ class InputBounds:
         return None if problem is None else "%s: %s" % (field, problem)
 
     def _problem_of_vector(self, p, size, field):
-        """`p` has `size` finite values, each within `max_coordinate`."""
+        """`p` (an array, or `size` plain floats) has `size` finite values, each within `max_coordinate`."""
+        if type(p) is tuple or type(p) is list:
+            if not pc.finite(p):
+                return "%s is not finite" % field
+            if pc.max_abs(p) > self.max_coordinate:
+                return "%s %s is beyond %g m" % (field, _fmt(p), self.max_coordinate)
+            return None
         if p.size != size:
             return "%s has %d values, not %d" % (field, p.size, size)
         if not np.all(np.isfinite(p)):
@@ -153,7 +162,9 @@ class InputBounds:
         return None
 
     def problem_of_position(self, point, field="position"):
-        p = np.asarray(point, dtype=float).reshape(-1)
+        p = pc.plain(point, 3)
+        if p is None:
+            p = np.asarray(point, dtype=float).reshape(-1)
         problem = self._problem_of_vector(p, 3, field)
         if problem is not None:
             return problem
@@ -162,33 +173,39 @@ class InputBounds:
             m = self.area_margin
             if not area.min_z - m <= p[2] <= area.max_z + m:
                 return "%s z %g m is outside the height band [%g, %g] m" % (field, p[2], area.min_z - m, area.max_z + m)
-        return self.problem_of_xy(p[:2], field)
+        return self._problem_of_area_xy(p[0], p[1], field)
 
     def problem_of_xy(self, point, field="position"):
         """A horizontal position (x, y): finite, within `max_coordinate`, and within `area_margin` of the area."""
-        p = np.asarray(point, dtype=float).reshape(-1)
-        problem = self._problem_of_vector(p, 2, field)
-        if problem is not None:
-            return problem
+        p = pc.plain(point, 2)
+        if p is None:
+            p = np.asarray(point, dtype=float).reshape(-1)
+        return self._problem_of_vector(p, 2, field) or self._problem_of_area_xy(p[0], p[1], field)
+
+    def _problem_of_area_xy(self, x, y, field):
         area = self.safety_area
-        if (
-            area is not None
-            and not area.contains_xy(p[0], p[1])
-            and area.distance_to_border_xy(p[0], p[1]) > self.area_margin
-        ):
-            return "%s %s is more than %g m outside the safety area" % (field, _fmt(p), self.area_margin)
+        if area is not None and not area.contains_xy(x, y) and area.distance_to_border_xy(x, y) > self.area_margin:
+            return "%s %s is more than %g m outside the safety area" % (field, _fmt((x, y)), self.area_margin)
         return None
 
     def problem_of_vector(self, vector, limit, unit, field):
         """A vector (velocity, angular rate) whose norm must be finite and at most `limit`."""
-        v = np.asarray(vector, dtype=float).reshape(-1)
-        if v.size != 3 or not np.all(np.isfinite(v)):
-            return "%s is not 3 finite values" % field
-        norm = float(np.linalg.norm(v))
+        v = pc.plain(vector, 3)
+        if v is not None:
+            if not pc.finite(v):
+                return "%s is not 3 finite values" % field
+            norm = pc.norm(v, limit)
+        else:
+            v = np.asarray(vector, dtype=float).reshape(-1)
+            if v.size != 3 or not np.all(np.isfinite(v)):
+                return "%s is not 3 finite values" % field
+            norm = float(np.linalg.norm(v))
         return None if norm <= limit else "%s norm %g %s is above %g %s" % (field, norm, unit, limit, unit)
 
     def problem_of_covariance(self, matrix, size, field="covariance"):
         """Symmetric positive definite, eigenvalues in [min_variance, max_variance]."""
+        if size == 3 and pc.plain(matrix, 9) and pc.covariance3_within(matrix, self.min_variance, self.max_variance):
+            return None
         m = np.asarray(matrix, dtype=float)
         if m.size != size * size:
             return "%s has %d values, not %d" % (field, m.size, size * size)
@@ -249,6 +266,8 @@ class InputBounds:
     def _all_usable(self, objects):
         """True when every (colour, position, covariance) passes problem_of_object (the same bounds, batched); False
         when any may not, or when the values do not stack into (K, 3) positions and (K, 3, 3) covariances."""
+        if not objects:
+            return True
         if not all(color for color, _, _ in objects):
             return False
         try:
@@ -340,8 +359,13 @@ class InputBounds:
 
     def problem_of_odometry(self, position, orientation, linear_velocity, angular_velocity, stamp=0, now=None):
         """Odometry: bounded position and velocities, a unit quaternion (x, y, z, w)."""
-        q = np.asarray(orientation, dtype=float).reshape(-1)
-        if q.size != 4 or not np.all(np.isfinite(q)) or abs(float(np.linalg.norm(q)) - 1.0) > 1e-2:
+        q = pc.plain(orientation, 4)
+        if q is not None:
+            unit = pc.finite(q) and abs(pc.norm(q, 1.0 - 1e-2, 1.0 + 1e-2) - 1.0) <= 1e-2
+        else:
+            q = np.asarray(orientation, dtype=float).reshape(-1)
+            unit = q.size == 4 and np.all(np.isfinite(q)) and abs(float(np.linalg.norm(q)) - 1.0) <= 1e-2
+        if not unit:
             return "orientation %s is not a unit quaternion" % _fmt(q)
         return _first(
             (
@@ -359,11 +383,18 @@ class InputBounds:
             return problem
         if len(d) not in OPENCV_DISTORTION_COUNTS:
             return "D has %d coefficients, OpenCV accepts %s" % (len(d), ", ".join(map(str, OPENCV_DISTORTION_COUNTS)))
-        d = np.asarray(d, dtype=float)
-        if not np.all(np.isfinite(d)) or (d.size and np.max(np.abs(d)) > self.max_distortion):
+        if pc.plain(d, len(d)) is not None:
+            bounded = pc.finite(d) and not (d and pc.max_abs(d) > self.max_distortion)
+        else:
+            d = np.asarray(d, dtype=float)
+            bounded = np.all(np.isfinite(d)) and not (d.size and np.max(np.abs(d)) > self.max_distortion)
+        if not bounded:
             return "D %s is not finite or has a coefficient beyond %g" % (_fmt(d), self.max_distortion)
-        k = np.asarray(k, dtype=float).reshape(-1)
-        if k.size != 9 or not np.all(np.isfinite(k)):
+        if pc.plain(k, 9) is None:
+            k = np.asarray(k, dtype=float).reshape(-1)
+            if k.size != 9 or not np.all(np.isfinite(k)):
+                return "K is not 9 finite values"
+        elif not pc.finite(k):
             return "K is not 9 finite values"
         fx, fy, cx, cy = k[0], k[4], k[2], k[5]
         if not (0.0 < fx <= self.max_focal_length and 0.0 < fy <= self.max_focal_length):

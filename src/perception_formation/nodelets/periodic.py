@@ -1,9 +1,9 @@
 """One thread per process runs every component's periodic callbacks on the ROS clock (instead of a rospy.Timer each).
 
 A rospy.Timer is a thread that sleeps in rospy.sleep; in simulated time every /clock message (100 per simulated
-second) wakes every such thread, a futex wake-up with the GIL held, about 22 us of CPU per timer and message on the
-test VM. A nodelet manager holds about seven timers (docs/performance.md): one scheduler wakes once per /clock message
-(in wall time: once per deadline) and runs what is due.
+second) wakes every such thread, a futex wake-up with the GIL held, some 20-30 us of CPU per timer and message on the
+test VM (bench/periodic_timers.py). A nodelet manager holds seven: one scheduler wakes once per /clock message (in
+wall time: at the next deadline), and looks at its callbacks only when the earliest deadline has passed.
 
 Each callback keeps rospy.Timer's timing (rospy.Rate): it is due every `period` after it was registered; one that
 fell behind by at most two periods catches up (runs back to back), one that fell further behind (a slow callback, a
@@ -11,10 +11,10 @@ clock jump forwards) runs once and restarts its period from now, so no burst of 
 restarts the period of every callback whose last deadline now lies in the future (rospy.Rate does the same; a
 rospy.Timer thread that sleeps across the jump dies of ROSTimeMovedBackwardsException: here nothing dies). Due
 callbacks run earliest deadline first, registration order among equal deadlines. They share the thread, so a slow
-callback delays the others by its own duration: the components' periodic work runs under one component lock and
-the GIL anyway, so separate threads would mostly wait for each other too; a callback that takes longer than its
-period degrades to rospy.Rate's skipping, never blocks the others for more than one of its calls. Whatever a callback
-raises is logged and the scheduler goes on (the components also pass guarded callbacks, nodelets.base.guarded).
+callback delays the others by its own duration, at most by its catch-up calls (then its period restarts behind the
+others' passed deadlines): the components' periodic work runs under their component's lock and the GIL anyway, so
+separate threads would mostly wait for each other too. Whatever a callback raises is logged and the scheduler goes
+on (the components pass guarded callbacks too, nodelets.base.guarded).
 """
 
 import math

@@ -29,7 +29,7 @@ def _clock():
     t, end = 0, time.time() + WINDOW + 4.0
     while time.time() < end:
         t += 10_000_000
-        pub.publish(Clock(clock=rospy.Time(0, t)))
+        pub.publish(Clock(clock=rospy.Time(0, 0) + rospy.Duration(0, t)))
         time.sleep(1.0 / CLOCK_RATE)
 
 

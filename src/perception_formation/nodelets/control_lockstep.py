@@ -7,7 +7,7 @@ with the machine's load). In lockstep the simulator also waits, before it publis
 physics step past a drone's next tick, until that drone's tick answered: a message on `/<uav>/<topic>` (the
 MotionOptimizer's claim, published on every tick) stamped past half a period after its last one (the period
 learnt from the stamps: sim.tick_schedule). A drone that does not answer within the wall-clock timeout (no
-odometry yet, a failed drone) is not waited for until it answers again; the timeouts are counted. The reference
+odometry yet, a failed drone) is not waited for until it answers again, with a warning. The reference
 itself follows the claim through the MRS service a few milliseconds later, as it does on a real drone.
 """
 
@@ -24,7 +24,6 @@ class ControlLockstep:
 
     def __init__(self, uav_names, topic, timeout):
         self.timeout = float(timeout)
-        self.timeouts = 0
         self._cond = threading.Condition()
         self._schedules = {name: TickSchedule() for name in uav_names}
         self._subscribers = [
@@ -49,7 +48,6 @@ class ControlLockstep:
                 due = schedule.due()
                 if not self._cond.wait_for(lambda s=schedule, d=due: s.last > d, self.timeout):
                     schedule.stalled = True
-                    self.timeouts += 1
                     rospy.logwarn(
                         "[lockstep] %s's control tick due at %.2f s did not answer within %.1f s of wall time: "
                         "the clock no longer waits for it until it answers again"

@@ -13,6 +13,7 @@ import json
 import threading
 import time
 
+import rosgraph.names
 import rospy
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
@@ -112,7 +113,13 @@ class StubSim(Component):
         )
         self.lockstep = self.param("lockstep", False, kind=bool)
         lockstep_topic = self.param("lockstep_topic", "blob_det/detections", kind=str, check=bool, why="a topic name")
-        control_topic = self.param("lockstep_control_topic", "motion_optimizer/claim", kind=str)
+        control_topic = self.param(
+            "lockstep_control_topic",
+            "motion_optimizer/claim",
+            kind=str,
+            check=lambda v: v == "" or rosgraph.names.is_legal_name(v),
+            why="'' (off) or a topic name",
+        )
         self.lockstep_timeout = self.param(
             "lockstep_timeout", 0.5, kind=float, check=lambda v: 0.0 < v <= 10.0, why="in (0, 10] wall seconds"
         )

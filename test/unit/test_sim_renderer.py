@@ -7,7 +7,14 @@ import pytest
 
 from perception_formation.perception.sensor_model import RGBDSensorModel
 from perception_formation.sim.flight import rotation_from_tilt
-from perception_formation.sim.renderer import CameraPose, Face, RGBDRenderer, make_grass_texture
+from perception_formation.sim.renderer import (
+    TEXTURE_RESOLUTION,
+    CameraPose,
+    Face,
+    RGBDRenderer,
+    footprint_shift,
+    make_grass_texture,
+)
 from perception_formation.sim.world import GROUND_HSV_RANGES, parse_world
 
 SENSOR = RGBDSensorModel.realsense_d435()
@@ -120,6 +127,33 @@ def test_bare_grass_has_no_pixel_any_range_accepts():
         assert _all_ranges(rgb).sum() == 0
         assert rgb.std() > 5.0  # textured, not flat
         assert depth.dtype == np.uint16 and (depth > 0).mean() > 0.97
+
+
+@pytest.mark.parametrize(
+    "position, tilt, heading, fits",
+    [
+        ((0.0, 0.0, 5.0), (0.0, 0.0), 0.0, True),  # the formation height over the origin
+        ((-23.7, 41.2, 4.0), (1.5, -2.0), 2.5, True),  # far out, negative texel coordinates
+        ((7.9, -3.3, 9.0), (0.5, 0.3), -1.0, True),
+        ((3.0, 2.0, 25.0), (0.0, 0.0), 0.0, False),  # the footprint is wider than one texture period
+        ((0.0, 0.0, 2.0), (0.0, 40.0), 0.4, False),  # tilted until the horizon is in view
+    ],
+)
+def test_the_shifted_ground_warp_gives_the_pixels_of_the_wrapped_texture(position, tilt, heading, fits):
+    renderer = RGBDRenderer(_world([]), SENSOR, seed=5)
+    pose = _pose(position, tilt, heading)
+    r_cw = pose.rotation.T
+    t_cw = -r_cw @ pose.position
+    rgb, _ = renderer._ground(pose, r_cw, t_cw)
+    m = np.column_stack([r_cw[:, 0] * TEXTURE_RESOLUTION, r_cw[:, 1] * TEXTURE_RESOLUTION, t_cw])
+    h = np.linalg.inv(renderer.k @ m)
+    _, inside = footprint_shift(h, renderer.corners, renderer.texture_period, renderer.texture.shape[1])
+    assert inside == fits
+    expected = cv2.warpPerspective(
+        make_grass_texture(4), h, (640, 480), flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_WRAP
+    )
+    above = ~np.all(rgb == (150, 190, 235), axis=2)  # the sky the renderer paints over the horizon
+    assert np.array_equal(rgb[above], expected[above])
 
 
 def _all_ranges(rgb):

@@ -1,7 +1,10 @@
 """A cheap RGB-D renderer for a camera over a grass plane with coloured objects.
 
-The ground is a plane, so its image is a homography of a tileable grass texture (one cv2.warpPerspective with
-BORDER_WRAP) and its inverse depth is affine in the pixel coordinates. Objects are convex prisms (cubes, square
+The ground is a plane, so its image is a homography of a tileable grass texture (one cv2.warpPerspective) and
+its inverse depth is affine in the pixel coordinates. The homography is shifted by whole texture periods so that the
+frame's footprint lies inside a 2x2 tiling of the texture; there the warp reads no border, and BORDER_REPLICATE
+(about half the cost of BORDER_WRAP's per-pixel path, bench/bench_stub_sim.py) gives the same pixels. A footprint
+that does not fit (the horizon in view, a very high camera) keeps BORDER_WRAP. Objects are convex prisms (cubes, square
 and disc plates): every visible face is projected and filled with cv2.fillPoly where it is nearer than what
 the depth image holds (a z-buffer); its inverse depth is again affine in (u, v) over the face, so depth is exact
 for the geometry. Noise comes from precomputed banks, so a 640x480 frame costs a few milliseconds.
@@ -56,6 +59,29 @@ def make_grass_texture(seed, size=TEXTURE_SIZE):
     sat = np.clip(150.0 + 25.0 * patches - 15.0 * dry, 90.0, 220.0)
     hsv = np.stack([hue, sat, value], axis=2).astype(np.uint8)
     return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
+
+
+@functools.lru_cache(maxsize=4)
+def tiled_grass_texture(seed):
+    """make_grass_texture(seed) tiled 2x2: a footprint up to one period wide always fits inside it once shifted."""
+    return np.ascontiguousarray(np.tile(make_grass_texture(seed), (2, 2, 1)))
+
+
+def footprint_shift(h_img_tex, corners, period, size):
+    """(h shifted by whole periods, True) when every pixel of the image maps inside [0, size) texels with it; else
+    (h_img_tex, False). `corners` (3 x 4, homogeneous) are the image's corner pixels: the ground's image of the
+    rectangle is the convex quadrilateral of theirs when all four see the plane in front of the camera."""
+    c = h_img_tex @ corners
+    if not np.all(c[2] > 1e-9):
+        return h_img_tex, False
+    x, y = c[0] / c[2], c[1] / c[2]
+    # one texel of margin on each side for warpPerspective's rounding to the nearest texel
+    sx = math.floor((float(x.min()) - 1.0) / period) * period
+    sy = math.floor((float(y.min()) - 1.0) / period) * period
+    if float(x.max()) - sx > size - 2.0 or float(y.max()) - sy > size - 2.0:
+        return h_img_tex, False
+    shift = np.array([[1.0, 0.0, -sx], [0.0, 1.0, -sy], [0.0, 0.0, 1.0]])
+    return shift @ h_img_tex, True
 
 
 def _inverse3(m):
@@ -134,7 +160,10 @@ class RGBDRenderer:
         if not 0.0 <= missing_depth_fraction < 1.0:
             raise ValueError("missing_depth_fraction must be in [0, 1), got %r" % missing_depth_fraction)
         self.rng = np.random.default_rng(seed)
-        self.texture = make_grass_texture(world.grass_seed)
+        self.texture_period = make_grass_texture(world.grass_seed).shape[1]
+        self.texture = tiled_grass_texture(world.grass_seed)
+        w, h = self.width - 1.0, self.height - 1.0
+        self.corners = np.array([[0.0, w, w, 0.0], [0.0, 0.0, h, h], [1.0, 1.0, 1.0, 1.0]])
         self.faces = [f for obj in world.objects for f in object_faces(obj)]
         if self.faces:
             self.all_vertices = np.concatenate([f.vertices for f in self.faces])
@@ -219,13 +248,15 @@ class RGBDRenderer:
         res = TEXTURE_RESOLUTION
         # texel (i, j) -> world (i*res, j*res, 0) -> camera -> pixel: H = K [r1 r2 t] A
         m = np.column_stack([r_cw[:, 0] * res, r_cw[:, 1] * res, t_cw])
-        h_tex_img = _inverse3(self.k @ m)
+        h_tex_img, inside = footprint_shift(
+            _inverse3(self.k @ m), self.corners, self.texture_period, self.texture.shape[1]
+        )
         rgb = cv2.warpPerspective(
             self.texture,
             h_tex_img,
             (self.width, self.height),
             flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP,
-            borderMode=cv2.BORDER_WRAP,
+            borderMode=cv2.BORDER_REPLICATE if inside else cv2.BORDER_WRAP,
         )
         # ray of pixel in optical frame (xn, yn, 1) at depth z reaches world z = pz + z * (R_wc row 2 . ray)
         row = pose.rotation[2].astype(np.float32)

@@ -2,7 +2,7 @@
 
 import random
 
-from perception_formation.sim.tick_schedule import MIN_GAPS, SLACK_STEPS, TickSchedule
+from perception_formation.sim.tick_schedule import MAX_AHEAD_PERIODS, MAX_PERIOD, MIN_GAPS, SLACK_STEPS, TickSchedule
 
 STEP = 0.01
 PERIOD = 0.2
@@ -63,3 +63,28 @@ def test_old_or_repeated_answers_are_ignored_and_an_answer_ends_a_stall():
 def test_a_pause_longer_than_max_period_is_no_gap():
     schedule = fed([PERIOD * k for k in range(1, 8)] + [100.0, 100.2])
     assert abs(schedule.period - PERIOD) < 1e-9
+
+
+def test_an_answer_far_ahead_of_the_clock_is_refused():
+    """A claim stamped in wall time (1.7e9 s) while the simulated clock is at 2 s: recorded, it would make every
+    later tick look old and the clock would never wait for the drone again."""
+    schedule = fed([PERIOD * k for k in range(1, 11)])
+    clock = schedule.last + STEP
+    assert not schedule.too_far_ahead(clock, clock)
+    assert not schedule.too_far_ahead(clock + MAX_AHEAD_PERIODS * PERIOD, clock)
+    assert schedule.too_far_ahead(clock + MAX_AHEAD_PERIODS * PERIOD + STEP, clock)
+    assert schedule.too_far_ahead(1.7e9, clock)
+    # what ControlLockstep does: the refused answer is not recorded, the next tick is still waited for
+    last = schedule.last
+    for stamp in (1.7e9, last + PERIOD):
+        if not schedule.too_far_ahead(stamp, clock):
+            assert schedule.answered(stamp)
+    assert schedule.last == last + PERIOD
+    assert schedule.blocks(schedule.last + PERIOD + (SLACK_STEPS + 1) * STEP, STEP)
+
+
+def test_before_the_period_is_known_the_limit_is_max_period():
+    schedule = fed([PERIOD])
+    assert schedule.period is None
+    assert not schedule.too_far_ahead(1.0 + MAX_AHEAD_PERIODS * MAX_PERIOD, 1.0)
+    assert schedule.too_far_ahead(1.0 + MAX_AHEAD_PERIODS * MAX_PERIOD + STEP, 1.0)

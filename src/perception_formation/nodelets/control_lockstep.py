@@ -7,8 +7,9 @@ with the machine's load). In lockstep the simulator also waits, before it publis
 physics step past a drone's next tick, until that drone's tick answered: a message on `/<uav>/<topic>` (the
 MotionOptimizer's claim, published on every tick) stamped past half a period after its last one (the period
 learnt from the stamps: sim.tick_schedule). A drone that does not answer within the wall-clock timeout (no
-odometry yet, a failed drone) is not waited for until it answers again, with a warning. The reference
-itself follows the claim through the MRS service a few milliseconds later, as it does on a real drone.
+odometry yet, a failed drone) is not waited for until it answers again, with a warning. A claim stamped more
+than a few periods ahead of the simulator's clock is not taken for a tick (throttled warning naming the drone).
+The reference itself follows the claim through the MRS service a few milliseconds later, as on a real drone.
 """
 
 import threading
@@ -16,6 +17,7 @@ import threading
 import rospy
 
 from perception_formation.msg import FormationClaim
+from perception_formation.nodelets.base import Throttle
 from perception_formation.sim.tick_schedule import TickSchedule
 
 
@@ -25,6 +27,8 @@ class ControlLockstep:
     def __init__(self, uav_names, topic, timeout):
         self.timeout = float(timeout)
         self._cond = threading.Condition()
+        self._clock = 0.0  # [s] the latest clock value wait() was asked for; the free-running clock starts at 0
+        self._throttle = Throttle()
         self._schedules = {name: TickSchedule() for name in uav_names}
         self._subscribers = [
             rospy.Subscriber(
@@ -34,14 +38,23 @@ class ControlLockstep:
         ]
 
     def _on_answer(self, msg, name):
+        stamp = msg.header.stamp.to_sec()
         with self._cond:
-            if self._schedules[name].answered(msg.header.stamp.to_sec()):
+            clock = self._clock
+            ahead = self._schedules[name].too_far_ahead(stamp, clock)
+            if not ahead and self._schedules[name].answered(stamp):
                 self._cond.notify_all()
+        if ahead and self._throttle(name):
+            rospy.logwarn(
+                "[lockstep] %s's claim stamped %.2f s is %.2f s ahead of the simulator's clock %.2f s: not taken "
+                "for its control tick (does it use /clock?)" % (name, stamp, stamp - clock, clock)
+            )
 
     def wait(self, clock, step, skip=()):
         """Block until every drone not in `skip` has answered the ticks due before `clock` - `step` [s], or the
         timeout passed for it (it is then not waited for until it answers again)."""
         with self._cond:
+            self._clock = clock
             for name, schedule in self._schedules.items():
                 if name in skip or not schedule.blocks(clock, step):
                     continue

@@ -7,6 +7,8 @@ needs no copy of the drones' control rate: the mean of the last gaps (a tick ski
 twice the period and is left out). Taking a period too short would hold the clock before the tick it waits for is
 due, until the timeout: the mean over MIN_GAPS or more gaps errs by at most the lateness' spread over MIN_GAPS, and
 the clock may run SLACK_STEPS physics steps past the predicted tick, which covers a spread of up to 80 ms.
+An answer stamped far ahead of the simulator's clock (a node on wall time, a clock of its own) is refused: taken as
+the newest, it would make every later answer look old and the clock would stop waiting for the drone.
 """
 
 import collections
@@ -18,6 +20,8 @@ GAPS = 8
 MIN_GAPS = 4
 #: Physics steps the clock may run past the predicted tick before it waits for the answer.
 SLACK_STEPS = 2
+#: Periods (MAX_PERIOD while none is learnt) an answer may be stamped ahead of the simulator's clock.
+MAX_AHEAD_PERIODS = 3
 
 
 class TickSchedule:
@@ -36,6 +40,11 @@ class TickSchedule:
         median = sorted(self._gaps)[len(self._gaps) // 2]
         regular = [g for g in self._gaps if g <= 1.5 * median]
         return sum(regular) / len(regular)
+
+    def too_far_ahead(self, stamp, clock):
+        """True when an answer stamped `stamp` [s] lies more than MAX_AHEAD_PERIODS periods past `clock` [s], the
+        simulator's clock: not to be recorded (a drone stamps its tick with the clock it was sent, never ahead)."""
+        return stamp > clock + MAX_AHEAD_PERIODS * (self.period or MAX_PERIOD)
 
     def answered(self, stamp):
         """Record an answer stamped `stamp` [s]; False (ignored) when it is not newer than the last."""

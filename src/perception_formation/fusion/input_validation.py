@@ -1,5 +1,6 @@
-"""Checks on what arrives from the network and the camera: finite numbers, plausible stamps, clock jumps, and
-physical bounds on every field that feeds a computation (`InputBounds`).
+"""Checks on what arrives from the network and the camera: finite numbers and physical bounds on every field that
+feeds a computation (`InputBounds`, per field and per message kind; the bounds' defaults and loading are in
+fusion.input_bounds, the stamp and clock checks in fusion.stamps).
 
 Finite is not enough: a finite but absurd value (a spread of 1e200 m, a covariance of 1e-320 I) overflows later
 in the filter or the assignment, far from the message that carried it. Every bound is a parameter with a default.
@@ -12,7 +13,19 @@ import math
 import numpy as np
 
 from perception_formation.fusion import plain_checks as pc
-from perception_formation.fusion.object_map import MAX_DETECTIONS, MAX_OBJECTS
+from perception_formation.fusion.input_bounds import BoundValues
+from perception_formation.fusion.stamps import ClockWatch, StampPolicy
+
+#: ClockWatch and StampPolicy live in fusion.stamps; they are imported from here as well.
+__all__ = [
+    "IMAGE_BYTES_PER_PIXEL",
+    "OPENCV_DISTORTION_COUNTS",
+    "ClockWatch",
+    "InputBounds",
+    "StampPolicy",
+    "all_finite",
+    "is_covariance",
+]
 
 
 def all_finite(*values):
@@ -33,66 +46,10 @@ def is_covariance(matrix):
     return True
 
 
-class StampPolicy:
-    """A stamp is usable when it is neither more than max_future ahead of now nor more than max_age behind it."""
-
-    def __init__(self, max_future, max_age):
-        if not (max_future >= 0.0 and max_age > 0.0):
-            raise ValueError("max_future must be >= 0 and max_age > 0")
-        self.max_future = float(max_future)
-        self.max_age = float(max_age)
-
-    def problem(self, stamp, now):
-        """None if usable, else why not."""
-        if not np.isfinite(stamp):
-            return "non-finite stamp"
-        if stamp > now + self.max_future:
-            return "stamp %.3f s in the future" % (stamp - now)
-        if stamp < now - self.max_age:
-            return "stamp %.3f s old" % (now - stamp)
-        return None
-
-
-class ClockWatch:
-    """Detects the clock jumping backwards (simulation restart, bag loop), after which all state must be reset."""
-
-    def __init__(self, tolerance):
-        if not tolerance >= 0.0:
-            raise ValueError("tolerance must be >= 0")
-        self.tolerance = float(tolerance)
-        self.last = None
-
-    def jumped_back(self, now):
-        jumped = self.last is not None and now < self.last - self.tolerance
-        self.last = now if self.last is None or jumped else max(self.last, now)
-        return jumped
-
-
 #: Distortion coefficient counts cv2.undistortPoints accepts (0 = no distortion).
 OPENCV_DISTORTION_COUNTS = (0, 4, 5, 8, 12, 14)
 #: Bytes per pixel of the image encodings the package's cameras send.
 IMAGE_BYTES_PER_PIXEL = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1, "mono16": 2, "16UC1": 2, "32FC1": 4}
-
-_BOUND_DEFAULTS = (
-    ("area_margin", 10.0),  # [m] how far outside the safety area (and its height band) a position may lie
-    ("max_coordinate", 1e4),  # [m] largest |x|, |y|, |z| of any position (the only position bound without an area)
-    ("max_speed", 50.0),  # [m/s] largest velocity (odometry, estimate)
-    ("max_angular_rate", 20.0),  # [rad/s] largest odometry angular velocity
-    ("min_variance", 1e-9),  # [m^2] smallest eigenvalue of any covariance
-    ("max_variance", 1e4),  # [m^2] largest eigenvalue of any covariance
-    ("min_formation_radius", 0.0),  # [m] formation radius of a goal or a claim
-    ("max_formation_radius", 100.0),
-    ("max_spread", 200.0),  # [m] horizontal spread of the objects around the centroid
-    ("max_object_height", 1.5),  # [m] above the world origin: higher is no object lying on the ground
-    ("max_objects", MAX_OBJECTS),  # objects in one estimate (what an own object map holds at most)
-    ("max_merged_objects", 1024),  # objects a centroid rests on (every drone's map merged)
-    ("max_detections", MAX_DETECTIONS),  # detections in one frame
-    ("max_future", 0.5),  # [s] a stamp may lie this far ahead of now
-    ("max_age", 2.0),  # [s] and this far behind it
-    ("max_image_side", 8192),  # [px] width and height of images and camera_info
-    ("max_focal_length", 1e5),  # [px]
-    ("max_distortion", 1e3),  # largest |coefficient| of D
-)
 
 
 def _first(problems):
@@ -102,41 +59,14 @@ def _first(problems):
     return None
 
 
-class InputBounds:
-    """Physical bounds on every input field, each a parameter (`_BOUND_DEFAULTS` has the defaults and units).
+class InputBounds(BoundValues):
+    """Physical bounds on every input field, each a parameter (fusion.input_bounds has the defaults and units).
 
     `problem_of_*` take plain values (the nodelets only unpack their messages) and return None when the input is
     usable, else a sentence naming the first field out of bounds. Positions must lie within the safety area plus
     `area_margin` when an area is given, and always within `max_coordinate`. Stamps are checked only when `now` is
     given. Array lengths are checked before any element, so the work per message is bounded.
     """
-
-    def __init__(self, safety_area=None, **values):
-        unknown = sorted(set(values) - {k for k, _ in _BOUND_DEFAULTS})
-        if unknown:
-            raise ValueError("unknown input bound(s) %s" % ", ".join(unknown))
-        for key, default in _BOUND_DEFAULTS:
-            value = values.get(key, default)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError("input bound %s must be a finite number, got %r" % (key, value))
-            if isinstance(default, int) and int(value) != value:
-                raise ValueError("input bound %s must be an integer, got %r" % (key, value))
-            if value < 0 or (value == 0 and key not in ("area_margin", "min_formation_radius", "max_future")):
-                raise ValueError("input bound %s must be > 0 (>= 0 for margins and minima), got %r" % (key, value))
-            setattr(self, key, type(default)(value))
-        if not self.min_variance < self.max_variance:
-            raise ValueError("input bounds need min_variance < max_variance")
-        if not self.min_formation_radius <= self.max_formation_radius:
-            raise ValueError("input bounds need min_formation_radius <= max_formation_radius")
-        self.safety_area = safety_area
-        self.stamps = StampPolicy(self.max_future, self.max_age)
-
-    @classmethod
-    def from_dict(cls, values, safety_area=None):
-        """Bounds from a parameter dictionary (missing keys keep their defaults); ValueError names a bad key."""
-        if not isinstance(values, dict):
-            raise ValueError("input bounds must be a dictionary, got %r" % (values,))
-        return cls(safety_area, **values)
 
     # -- single fields ---------------------------------------------------------------------------------------------
     def problem_of_stamp(self, stamp, now, field="stamp"):

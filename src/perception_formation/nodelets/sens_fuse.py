@@ -29,9 +29,9 @@ from perception_formation.fusion.centroid_fusion import MODES, PROCESS_NOISE, Ce
 from perception_formation.fusion.clock_skew import ClockSkew
 from perception_formation.fusion.ellipsoid import confidence_scale
 from perception_formation.fusion.gating import REJECT
-from perception_formation.fusion.input_validation import ClockWatch
 from perception_formation.fusion.network_filter import AVERAGINGS, SharedEstimate
 from perception_formation.fusion.object_map import MapObject
+from perception_formation.fusion.stamps import ClockWatch
 from perception_formation.msg import CentroidEstimate, DetectionArray, FormationGoal, ObjectEstimate
 from perception_formation.nodelets import inputs, periodic
 from perception_formation.nodelets import markers as mk

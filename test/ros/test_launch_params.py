@@ -1,6 +1,8 @@
-"""A bad parameter stops `roslaunch perception_formation uav.launch` at start with a message naming it."""
+"""A bad parameter stops `roslaunch perception_formation uav.launch` (a drone's stack) or simulation.launch (the
+stub simulator alone) at start with a message naming it."""
 
 import os
+import re
 import socket
 import subprocess
 import time
@@ -15,16 +17,17 @@ def _free_port():
         return sock.getsockname()[1]
 
 
-def _launch(tmp_path, args, config=None, wait=60):
-    """Run uav.launch on its own master; return (still running after `wait` s, output)."""
+def _launch(tmp_path, args, config=None, wait=60, launch="uav.launch", config_arg="custom_config"):
+    """Run `launch` on its own master, `config` loaded through its `config_arg`; return (still running after
+    `wait` s, output)."""
     port = _free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_LOG_DIR=str(tmp_path / "log"))
     if config is not None:
         path = tmp_path / "custom.yaml"
         path.write_text(yaml.safe_dump(config))
-        args = args + ["custom_config:=%s" % path]
+        args = args + ["%s:=%s" % (config_arg, path)]
     proc = subprocess.Popen(
-        ["roslaunch", "-p", str(port), "perception_formation", "uav.launch"] + args,
+        ["roslaunch", "-p", str(port), "perception_formation", launch] + args,
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -75,16 +78,76 @@ CASES = {
 }
 
 
+#: The stub simulator alone (simulation.launch without the drones' stacks and the diagnostics aggregator, one
+#: drone): its parameters come from config/stub_sim.yaml, the launch arguments and the `sim_config` YAML.
+SIM_ARGS = ["uav_names:=[uav1]", "start_uavs:=false", "diagnostics:=false"]
+SIM_CASES = {
+    "control lockstep topic with a space": (
+        SIM_ARGS,
+        {"lockstep_control_topic": "bad topic"},
+        "/stub_sim/lockstep_control_topic",
+    ),
+    "control lockstep topic with an empty component": (
+        SIM_ARGS,
+        {"lockstep_control_topic": "motion_optimizer//claim"},
+        "/stub_sim/lockstep_control_topic",
+    ),
+    "empty camera lockstep topic": (SIM_ARGS, {"lockstep_topic": ""}, "/stub_sim/lockstep_topic"),
+    "zero lockstep timeout": (
+        SIM_ARGS + ["rtf:=0", "lockstep:=true"],
+        {"lockstep_timeout": 0.0},
+        "/stub_sim/lockstep_timeout",
+    ),
+    "lockstep at a real-time factor": (SIM_ARGS + ["rtf:=1.0", "lockstep:=true"], None, "/stub_sim/lockstep"),
+    "negative real-time factor": (SIM_ARGS + ["rtf:=-1.0"], None, "/stub_sim/real_time_factor"),
+    "unknown constraints": (SIM_ARGS, {"constraints": "ludicrous"}, "/stub_sim/constraints"),
+    "camera fault on a drone not flying": (
+        SIM_ARGS,
+        {"fault": {"camera_stop_uav": "uav9"}},
+        "/stub_sim/fault/camera_stop_uav",
+    ),
+    "heading offset beyond pi/4": (
+        SIM_ARGS,
+        {"localisation": {"heading_sigma": 1.0}},
+        "/stub_sim/localisation/heading_sigma",
+    ),
+}
+
+
+def _assert_refused(case, name, still_running, output, launch):
+    assert not still_running, "%s kept running with %s:\n%s" % (launch, case, output[-2000:])
+    fatal = [line for line in output.splitlines() if "FATAL" in line or "refusing to start" in line]
+    assert fatal, output[-2000:]
+    # the whole name (or its group, name/*): /stub_sim/lockstep is not /stub_sim/lockstep_topic
+    named = re.compile(re.escape(name) + r"(?!\w|/\w)")
+    assert any(named.search(line) for line in fatal), "no FATAL line names %s:\n%s" % (name, "\n".join(fatal))
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_parameter_stops_the_launch_naming_it(tmp_path, case):
     args, config, name = CASES[case]
     start = time.time()
     still_running, output = _launch(tmp_path, args, config)
-    assert not still_running, "uav.launch kept running with %s:\n%s" % (case, output[-2000:])
-    fatal = [line for line in output.splitlines() if "FATAL" in line or "refusing to start" in line]
-    assert fatal, output[-2000:]
-    assert any(name in line for line in fatal), "no FATAL line names %s:\n%s" % (name, "\n".join(fatal))
+    _assert_refused(case, name, still_running, output, "uav.launch")
     assert time.time() - start < 60
+
+
+@pytest.mark.parametrize("case", sorted(SIM_CASES))
+def test_bad_simulator_parameter_stops_the_simulation_naming_it(tmp_path, case):
+    args, config, name = SIM_CASES[case]
+    start = time.time()
+    still_running, output = _launch(tmp_path, args, config, launch="simulation.launch", config_arg="sim_config")
+    _assert_refused(case, name, still_running, output, "simulation.launch")
+    assert time.time() - start < 60
+
+
+@pytest.mark.parametrize("config", [None, {"lockstep_control_topic": ""}], ids=["defaults", "control lockstep off"])
+def test_good_simulator_parameters_keep_running(tmp_path, config):
+    still_running, output = _launch(
+        tmp_path, SIM_ARGS, config, wait=20, launch="simulation.launch", config_arg="sim_config"
+    )
+    assert still_running, output[-2000:]
+    assert "FATAL" not in output and "refusing to start" not in output
 
 
 def test_good_parameters_keep_running(tmp_path):

@@ -92,7 +92,13 @@ SIM_CASES = {
         {"lockstep_control_topic": "motion_optimizer//claim"},
         "/stub_sim/lockstep_control_topic",
     ),
+    "private control lockstep topic": (
+        SIM_ARGS,
+        {"lockstep_control_topic": "~claim"},
+        "/stub_sim/lockstep_control_topic",
+    ),
     "empty camera lockstep topic": (SIM_ARGS, {"lockstep_topic": ""}, "/stub_sim/lockstep_topic"),
+    "camera lockstep topic with a space": (SIM_ARGS, {"lockstep_topic": "blob det"}, "/stub_sim/lockstep_topic"),
     "zero lockstep timeout": (
         SIM_ARGS + ["rtf:=0", "lockstep:=true"],
         {"lockstep_timeout": 0.0},

@@ -112,13 +112,19 @@ class StubSim(Component):
             why="in [0.01, 100], or 0: free-running, as fast as the machine allows",
         )
         self.lockstep = self.param("lockstep", False, kind=bool)
-        lockstep_topic = self.param("lockstep_topic", "blob_det/detections", kind=str, check=bool, why="a topic name")
+        lockstep_topic = self.param(
+            "lockstep_topic",
+            "blob_det/detections",
+            kind=str,
+            check=lambda v: rosgraph.names.is_legal_name(v) and v not in ("", "/") and not v.startswith("~"),
+            why="a topic name in each drone's namespace (not private)",
+        )
         control_topic = self.param(
             "lockstep_control_topic",
             "motion_optimizer/claim",
             kind=str,
-            check=lambda v: v == "" or rosgraph.names.is_legal_name(v),
-            why="'' (off) or a topic name",
+            check=lambda v: v == "" or (rosgraph.names.is_legal_name(v) and not v.startswith("~")),
+            why="'' (off) or a topic name in each drone's namespace (not private)",
         )
         self.lockstep_timeout = self.param(
             "lockstep_timeout", 0.5, kind=float, check=lambda v: 0.0 < v <= 10.0, why="in (0, 10] wall seconds"

@@ -9,6 +9,12 @@ RETR_TREE is kept from the original on purpose (a KEEP item): a hole of more tha
 itself a contour, so a plate with a hole gives two blobs of the same colour - the plate at the plate's centre and
 the hole at the hole's centre (same centre for a centred hole, so the fused centroid is not biased by it).
 `retrieval="external"` keeps only outer contours (one blob per plate) for worlds where that matters.
+
+Every step after the blur only runs inside the bounding box of the pixels that could pass a band: a band needs
+V = max(R, G, B) of the blurred pixel >= its lower V bound, and a blurred value never exceeds the largest of the
+window it averages, so a pixel darker than every band's V bound in all channels, with only such pixels around it,
+is in no mask. The box is widened by the blur's and the morphology's reach and a zero margin for findContours, so
+the blobs are those of the whole image (a differential unit test checks it); on bare grass nothing is left to do.
 """
 
 import collections
@@ -62,14 +68,35 @@ class BlobDetector:
             [(np.array(b.lower, dtype=np.uint8), np.array(b.upper, dtype=np.uint8)) for b in c.bands]
             for c in self.colors
         ]
+        # channel values at or below this cannot reach any band's V after the blur (one level spare for rounding)
+        self._dark = int(min(b.lower[2] for c in self.colors for b in c.bands)) - 2
+        # how far a candidate pixel reaches into the masks (blur, then open + close), plus findContours' zero border
+        self._reach = self.blur_kernel // 2 + 2 * morphology + 1
 
-    def hsv(self, image, encoding):
-        """Blurred HSV image of an rgb8/bgr8 image (H x W x 3 uint8)."""
+    def _validated(self, image, encoding):
         if encoding not in _TO_HSV:
             raise ValueError("colour encoding must be one of %s, got %r" % (", ".join(COLOR_ENCODINGS), encoding))
         image = np.asarray(image)
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or image.size == 0:
             raise ValueError("expected a non-empty H x W x 3 uint8 image, got %s %s" % (image.shape, image.dtype))
+        return image
+
+    def candidate_box(self, image):
+        """(x0, y0, x1, y1): the part of the image any mask can have a pixel in, with margins; None when none."""
+        height, width = image.shape[:2]
+        if self._dark < 0:
+            return 0, 0, width, height
+        dark = np.full(3, self._dark, dtype=np.uint8)
+        bright = cv2.bitwise_not(cv2.inRange(image, np.zeros(3, dtype=np.uint8), dark))
+        x, y, w, h = cv2.boundingRect(bright)
+        if w == 0 or h == 0:
+            return None
+        r = self._reach
+        return max(x - r, 0), max(y - r, 0), min(x + w + r, width), min(y + h + r, height)
+
+    def hsv(self, image, encoding):
+        """Blurred HSV image of an rgb8/bgr8 image (H x W x 3 uint8)."""
+        image = self._validated(image, encoding)
         if self.blur_kernel:
             image = cv2.GaussianBlur(image, (self.blur_kernel, self.blur_kernel), 0)
         return cv2.cvtColor(image, _TO_HSV[encoding])
@@ -85,9 +112,10 @@ class BlobDetector:
             mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._kernel)
         return mask
 
-    def blobs_in_mask(self, mask, label):
-        """Every contour of `mask` above the area threshold, as Blobs labelled `label`."""
-        contours = cv2.findContours(mask, _RETRIEVAL[self.retrieval], cv2.CHAIN_APPROX_SIMPLE)[-2]
+    def blobs_in_mask(self, mask, label, offset=(0, 0)):
+        """Every contour of `mask` above the area threshold, as Blobs labelled `label` (`offset`: of the mask's
+        top-left pixel in the image)."""
+        contours = cv2.findContours(mask, _RETRIEVAL[self.retrieval], cv2.CHAIN_APPROX_SIMPLE, offset=offset)[-2]
         blobs = []
         for contour in contours:
             area = cv2.contourArea(contour)
@@ -100,12 +128,19 @@ class BlobDetector:
             )
         return blobs
 
-    def detect(self, image, encoding):
-        """All blobs of all colours in an rgb8/bgr8 image, colour by colour in the order of the colour list."""
-        hsv = self.hsv(image, encoding)
+    def detect(self, image, encoding, whole=False):
+        """All blobs of all colours in an rgb8/bgr8 image, colour by colour in the order of the colour list
+        (`whole`: process the whole image, not only the candidate box; the same blobs, for the tests)."""
+        image = self._validated(image, encoding)
+        box = (0, 0, image.shape[1], image.shape[0]) if whole else self.candidate_box(image)
+        if box is None:
+            return []
+        x0, y0, x1, y1 = box
+        # the blur of the crop differs from the image's only in its margin, where no pixel reaches a band
+        hsv = self.hsv(image[y0:y1, x0:x1], encoding)
         blobs = []
         for index, color in enumerate(self.colors):
-            blobs.extend(self.blobs_in_mask(self.mask(hsv, index), color.name))
+            blobs.extend(self.blobs_in_mask(self.mask(hsv, index), color.name, offset=(x0, y0)))
         return blobs
 
     def draw(self, bgr, blobs):

@@ -3,11 +3,13 @@
 The ground is a plane, so its image is a homography of a tileable grass texture (one cv2.warpPerspective) and
 its inverse depth is affine in the pixel coordinates. The homography is shifted by whole texture periods so that the
 frame's footprint lies inside a 2x2 tiling of the texture; there the warp reads no border, and BORDER_REPLICATE
-(about half the cost of BORDER_WRAP's per-pixel path, bench/bench_stub_sim.py) gives the same pixels. A footprint
-that does not fit (the horizon in view, a very high camera) keeps BORDER_WRAP. Objects are convex prisms (cubes, square
-and disc plates): every visible face is projected and filled with cv2.fillPoly where it is nearer than what
-the depth image holds (a z-buffer); its inverse depth is again affine in (u, v) over the face, so depth is exact
-for the geometry. Noise comes from precomputed banks, so a 640x480 frame costs a few milliseconds.
+gives the same pixels at about half the cost of BORDER_WRAP's per-pixel path (docs/performance.md, item 13). A
+footprint that does not fit (the horizon in view, a very high camera) keeps BORDER_WRAP.
+
+Objects are convex prisms (cubes, square and disc plates): every visible face is projected and filled with
+cv2.fillPoly where it is nearer than what the depth image holds (a z-buffer); its inverse depth is again affine in
+(u, v) over the face, so depth is exact for the geometry. Noise comes from precomputed banks, so a 640x480 frame
+costs a few milliseconds.
 
 The grass is kept dark and green (V <= GRASS_MAX_VALUE, hue about 35-60 on the OpenCV scale) so that no grass
 pixel can pass any of the blob detector's HSV ranges (they all need V >= 177).

@@ -44,9 +44,11 @@ NODE = textwrap.dedent(
     time.sleep(0.5)
     local_counted = pub.get_num_connections()
     tcp_connections = pub.impl.get_num_connections()  # now: the echo leaves once it has its 5 messages
+    sleeps = []  # the burst below goes to the echo through a queued connection, which no longer yields
+    real_sleep, time.sleep = time.sleep, lambda s: (sleeps.append(s), real_sleep(s))
     for msg in sent:
         pub.publish(msg)
-        time.sleep(0.05)
+    time.sleep = real_sleep
     raw_pub.publish(String(data="as bytes"))
     sync_pub.publish(String(data="s0"))
     sync_seen_at_return = list(threads["sync"])
@@ -63,6 +65,7 @@ NODE = textwrap.dedent(
         "raw": String().deserialize(raw[0]._buff).data if raw else None,
         "sync_in_publisher_thread": sync_seen_at_return == [("s0", threading.get_ident())],
         "sync_once": len(threads["sync"]) == 1,
+        "yields": sleeps,
         "queued_elsewhere": [d for d, _ in threads["queued"]] == ["s0"]
         and threads["queued"][0][1] != threading.get_ident(),
     }))
@@ -115,7 +118,9 @@ def test_in_process_subscribers_get_the_published_objects_and_others_get_tcpros(
     assert result["latched_same"], result
     assert result["callerid"] == "/intra_node"
     assert result["raw"] == "as bytes"  # the mission's SensFuse got no detections when AnyMsg was skipped
-    assert echoed.decode().count("data:") == 5
+    # the external subscriber gets the back-to-back burst whole and in order, with no yield per message
+    assert [line.split('"')[1] for line in echoed.decode().splitlines() if "data:" in line] == result["order"]
+    assert result["yields"] == [], result
     # a subscriber marked synchronous runs in the publisher's thread, once; the other one on its delivery thread
     assert result["sync_in_publisher_thread"] and result["sync_once"], result
     assert result["queued_elsewhere"], result

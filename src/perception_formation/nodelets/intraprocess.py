@@ -13,6 +13,13 @@ that only stores or pairs the message, never blocks) is called in the publisher'
 its in-process subscribers in its thread. Waking a delivery thread costs the publisher more than such a callback:
 a futex wake-up that, on a busy machine, often leaves the publisher descheduled while it holds the GIL.
 
+`install()` also drops the `time.sleep(0)` rospy's queued connections make after each message they queue for a
+subscriber in another process (rospy/impl/tcpros_pubsub.py, "effectively yields the rest of the thread quantum"):
+every such yield hands the GIL round the process's threads, once per remote subscriber and message, and BlobDet's
+frame thread publishes to several (the simulator's lockstep, rosbag, the neighbours). The connection's writer
+thread still sends every message in order, as soon as the publishing thread releases the GIL (at the latest after
+the interpreter's 5 ms switch interval). Measured in docs/performance.md, item 15.
+
 The contract is that of a C++ nodelet's ConstPtr: a published message is not changed afterwards, and a received
 message is not changed by its receiver (several components may hold the same object).
 """
@@ -25,6 +32,7 @@ import rospy
 from rospy import topics
 from rospy.impl import masterslave
 from rospy.impl.registration import get_topic_manager
+from rospy.impl.tcpros_pubsub import QueuedConnection
 
 _lock = threading.Lock()
 _installed = False
@@ -160,8 +168,22 @@ def deliver(publisher_impl, message):
         _invoke(impl, local, _LocalConnection(), synchronous=True)
 
 
+def _queue_without_yield(self, data):
+    """QueuedConnection.write_data without its time.sleep(0): queue `data` for the connection's writer thread."""
+    with self._lock:
+        if self._error:  # an error of the writer thread is raised to the next publisher, as rospy does
+            error, self._error = self._error, None
+            raise error
+        if self._queue_size > 0 and len(self._queue) == self._queue_size:
+            del self._queue[0]
+        self._queue.append(data)
+        self._cond_data_available.notify()
+    return True
+
+
 def install():
-    """Patch rospy in this process (idempotent): local delivery, no TCP to itself, local subscribers counted."""
+    """Patch rospy in this process (idempotent): local delivery, no TCP to itself, local subscribers counted, no
+    yield after a message queued for another process."""
     global _installed
     with _lock:
         if _installed:
@@ -201,6 +223,7 @@ def install():
         return get_num_connections(self) + local
 
     masterslave.ROSHandler._connect_topic = _connect_topic
+    QueuedConnection.write_data = _queue_without_yield
     topics._PublisherImpl.publish = _publish
     topics._SubscriberImpl.add_callback = _add_callback
     topics.Publisher.get_num_connections = _get_num_connections

@@ -9,9 +9,8 @@ Python 3.8 syntax check of every Python file, and ruff; `--only acceptance` runs
 targets not met yet, listed as ABSENT in make test's summary). The summary gives passed/failed/skipped per stage;
 a stage whose tests were all skipped is SKIPPED and one that cannot run here (no Python 3.8) ABSENT, never passed.
 The Python 3.8 stages and ruff run beside the unit tests and the lanes (a second core; they share no process,
-port or file with them). The interface tests, which mostly wait for the launches they start, run in a lane of their
-own from the start, beside the unit tests; after the unit tests the rostests and the RViz test run two at a time
-(`--lanes`), the mission rostests first. Run with the ROS interpreter; `make test` does.
+port or file with them); the interface tests, the rostests and the RViz test then run two at a time (`--lanes`):
+the interface tests and the mission rostests first. Run with the ROS interpreter; `make test` does.
 """
 
 import argparse
@@ -159,15 +158,6 @@ def main():
     # interpreter): they run beside them on a second core. Each stage's output is printed whole when it ends.
     side = threading.Thread(target=lambda: results.update(side_stages(stages)), name="py38-and-lint", daemon=True)
     side.start()
-    # The interface tests wait for launches most of their time: their own lane, from the start
-    interface = []
-    if "ros" in stages:
-        cmd = [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"]
-        job = ("ros", "test/ros", cmd, 1800, lambda code, out: pytest_stage("ros interfaces (pytest)", code, out))
-        interface_lane = threading.Thread(
-            target=lambda: interface.extend(run_in_lanes([job], env, 1)), name="interface-lane", daemon=True
-        )
-        interface_lane.start()
     if "unit" in stages:
         code, out = run(
             [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/unit"],
@@ -176,6 +166,11 @@ def main():
         results["unit"] = [pytest_stage("unit (pytest, ROS interpreter)", code, out)]
 
     jobs = []  # (stage key, name, command, timeout, how to read the result)
+    if "ros" in stages:
+        cmd = [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider", "test/ros"]
+        jobs.append(
+            ("ros", "test/ros", cmd, 1800, lambda code, out: pytest_stage("ros interfaces (pytest)", code, out))
+        )
     for stage, timeout in (("integration", 900), ("acceptance", 1900)):
         if stage not in stages:
             continue
@@ -194,10 +189,7 @@ def main():
         label = "rviz screenshot under Xvfb (%s)" % os.path.relpath(shot, REPO)
         jobs.append(("rviz", "rviz", cmd, 900, lambda code, out: Stage(label, int(code == 0), int(code != 0))))
     laned = {}
-    finished = run_in_lanes(jobs, env, args.lanes)
-    if "ros" in stages:
-        interface_lane.join()
-    for key, name, stage in finished + interface:
+    for key, name, stage in run_in_lanes(jobs, env, args.lanes):
         laned.setdefault(key, []).append((name, stage))
     side.join()
     for key, stages_of_key in laned.items():
@@ -208,14 +200,14 @@ def main():
 
 
 def run_in_lanes(jobs, env, lanes):
-    """Run the rostests and the RViz test (or the interface tests), `lanes` at a time: [(stage key, name, Stage)].
+    """Run the interface tests, the rostests and the RViz test, `lanes` at a time: [(stage key, name, Stage)].
 
-    The mission rostests (the longest) start first, the short rostests and the RViz test last. Every rostest and
-    every launch of test/ros (in its own lane beside these) starts its own master on a free port, so two never
-    share a graph. The mission rostests run in lockstep (the simulated clock
+    The interface tests (test/ros, mostly waiting for launches) start first, the mission rostests (the longest)
+    next, the short rostests and the RViz test last. Every rostest and every launch of test/ros starts its own
+    master on a free port, so two never share a graph. The mission rostests run in lockstep (the simulated clock
     waits for every camera's frame and every control tick), so what they assert in simulated time does not depend
     on the load beside them; one alone keeps about 1.5 of 2 cores busy, waiting on the lockstep."""
-    pending = sorted(jobs, key=lambda job: (not job[1].startswith("mission"), job[1]))
+    pending = sorted(jobs, key=lambda job: (job[0] != "ros", not job[1].startswith("mission"), job[1]))
     done = []
     lock = threading.Lock()
 

@@ -4,7 +4,6 @@ shown as passed, and the closing line stays 'summary: N passed, M failed, K skip
 import os
 import re
 import sys
-import threading
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
 
@@ -75,43 +74,21 @@ def test_lanes_run_every_job_missions_first_and_keep_a_failure(monkeypatch, caps
 
     monkeypatch.setattr(run_tests, "run", fake_run)
     read = lambda code, out: run_tests.Stage("x", int(code == 0), int(code != 0))  # noqa: E731
-    jobs = [("integration", n, ["rostest", n], 10, read) for n in ("b.test", "mission_a.test", "a.test", "rviz")]
+    jobs = [("integration", n, ["rostest", n], 10, read) for n in ("b.test", "mission_a.test", "a.test")]
+    jobs.append(("ros", "test/ros", ["pytest", "test/ros"], 10, read))
     done = run_tests.run_in_lanes(jobs, env={}, lanes=1)
-    assert started == ["mission_a.test", "a.test", "b.test", "rviz"]
+    assert started == ["test/ros", "mission_a.test", "a.test", "b.test"]
     assert {name: stage.status for _, name, stage in done} == {
+        "test/ros": "passed",
         "mission_a.test": "passed",
         "a.test": "passed",
         "b.test": "FAILED",
-        "rviz": "passed",
     }
     started.clear()
     done = run_tests.run_in_lanes(jobs, env={}, lanes=2)
-    assert sorted(started) == ["a.test", "b.test", "mission_a.test", "rviz"] and len(done) == 4
+    assert sorted(started) == ["a.test", "b.test", "mission_a.test", "test/ros"] and len(done) == 4
     out = capsys.readouterr().out
-    assert "[1/4] mission_a.test started" in out
-
-
-def test_the_interface_tests_run_beside_the_unit_tests(monkeypatch):
-    # test/ros mostly waits for its launches: it starts in its own lane at once, not after the unit tests
-    interface_started = threading.Event()
-    seen_during_unit = []
-
-    def fake_run(cmd, env=None, timeout=None):
-        if cmd[-1] == "test/ros":
-            interface_started.set()
-        elif cmd[-1] == "test/unit":
-            seen_during_unit.append(interface_started.wait(timeout=10))
-        if cmd[0] == "rostest":
-            return 0, " * RESULT: SUCCESS\n * TESTS: 1\n * ERRORS: 0\n * FAILURES: 0\n"
-        return 0, "3 passed in 0.1s"
-
-    monkeypatch.setattr(run_tests, "run", fake_run)
-    monkeypatch.setattr(run_tests, "ros_env", lambda: {})
-    monkeypatch.setattr(run_tests, "py38_stages", lambda: [run_tests.Stage("python 3.8", 1)])
-    monkeypatch.setattr(run_tests, "lint_stages", lambda: [run_tests.Stage("ruff", 2)])
-    monkeypatch.setattr(sys, "argv", ["run_tests.py", "--lanes", "2"])
-    assert run_tests.main() == 0
-    assert seen_during_unit == [True]
+    assert "[1/4] test/ros started" in out and "[2/4] mission_a.test started" in out
 
 
 def test_make_test_runs_every_stage_through_the_lanes_and_keeps_the_absent_acceptance(monkeypatch, capsys):
